@@ -1,0 +1,1 @@
+"""Post-processing of lab-test and cutting series: pure functions, SI units, no I/O."""

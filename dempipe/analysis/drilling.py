@@ -1,0 +1,241 @@
+"""Cutting-test metrics: depth of cut, study region, MSE (Eq. 4.1), ROP (Appendix C), MRR.
+
+A cutting series is a DataFrame with columns ``time`` (s), ``x`` and ``y``
+(cutter tip position, m) and ``fx``, ``fy`` (force of the rock on the cutter,
+N per metre of out-of-plane thickness).  ``surface_y`` is the height of the
+original rock surface (m).  The 2D model is taken as extruded ``thickness_m``
+= 1 m (seed 4.2.3, "Z"), so areas in the plane are volumes per metre.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from scipy import integrate, ndimage
+
+__all__ = [
+    "depth_of_cut",
+    "settling_start",
+    "study_region",
+    "mse_x",
+    "mse_total",
+    "mse_total_work",
+    "rop_appendix_c",
+    "m_per_s_to_m_per_h",
+    "mrr",
+    "drilling_metrics",
+]
+
+SECONDS_PER_HOUR = 3600.0
+
+
+def depth_of_cut(series: pd.DataFrame, surface_y: float) -> np.ndarray:
+    """Depth of cut Y (m), seed 4.2.3: height of the original surface above the cutter tip, surface_y - y.
+
+    Positive below the surface; not clipped, so a tip above the surface gives a negative value.
+    """
+    return surface_y - series["y"].to_numpy(dtype=float)
+
+
+def settling_start(
+    x,
+    doc,
+    *,
+    window: float = 0.005,
+    rel_tol: float = 0.1,
+    tail_fraction: float = 0.5,
+    hold: float = 0.02,
+) -> float:
+    """Cutter position x (m) from which the depth of cut has settled (seed 4.2.3, Figure 4.2).
+
+    The seed analyses the region where "the cutter stabilized its vertical
+    position, and the DOC starts maintaining at a near constant value".
+    Rule: resample DOC onto an even x grid (median step of the data), take a
+    centred running mean over ``window`` metres, and take as reference the mean
+    DOC over the last ``tail_fraction`` of the cut distance.  The DOC has
+    settled at the first grid x where the running mean is within ``rel_tol``
+    of the reference and stays there for the next ``hold`` metres (or to the
+    end of the data, if that is nearer).  Raises ValueError if it never does.
+    """
+    x = np.asarray(x, dtype=float)
+    doc = np.asarray(doc, dtype=float)
+    if x.shape != doc.shape or x.size < 3:
+        raise ValueError("x and doc need equal length, at least 3 samples")
+    order = np.argsort(x, kind="stable")
+    x, doc = x[order], doc[order]
+    steps = np.diff(x)
+    dx = float(np.median(steps[steps > 0])) if np.any(steps > 0) else 0.0
+    if dx == 0.0:
+        raise ValueError("x does not advance; no cut distance to settle over")
+    grid = np.arange(x[0], x[-1] + 0.5 * dx, dx)
+    d = np.interp(grid, x, doc)
+    mean = ndimage.uniform_filter1d(d, max(1, int(round(window / dx))), mode="nearest")
+    ref = float(d[grid >= grid[-1] - tail_fraction * (grid[-1] - grid[0])].mean())
+    inside = np.abs(mean - ref) <= rel_tol * abs(ref)
+    n_hold = max(1, int(round(hold / dx)))
+    # Windowed "all inside" test: count of inside points in the next n_hold samples, by cumulative sum.
+    csum = np.concatenate(([0], np.cumsum(inside)))
+    ends = np.minimum(np.arange(grid.size) + n_hold, grid.size)
+    held = (csum[ends] - csum[: grid.size]) == (ends - np.arange(grid.size))
+    ok = np.nonzero(inside & held)[0]
+    if ok.size == 0:
+        raise ValueError("depth of cut never settles within rel_tol of its later mean")
+    return float(grid[ok[0]])
+
+
+def study_region(
+    series: pd.DataFrame,
+    surface_y: float,
+    right_wall_x: float,
+    margin: float = 0.03,
+    **settle_kw,
+) -> tuple[float, float]:
+    """(x_start, x_end) in m of the region analysed (seed 4.2.3).
+
+    x_end = right_wall_x - margin (30 mm in the seed, to avoid the edge chip);
+    x_start = :func:`settling_start` of the DOC on the data before x_end.
+    ``settle_kw`` goes to :func:`settling_start`.  Raises ValueError when the
+    region is empty.
+    """
+    x_end = float(right_wall_x) - float(margin)
+    x = series["x"].to_numpy(dtype=float)
+    before = x <= x_end
+    if np.count_nonzero(before) < 3:
+        raise ValueError(
+            f"study region is empty: fewer than 3 samples with x <= right_wall_x - margin = {x_end:.6g} m"
+        )
+    doc = depth_of_cut(series, surface_y)
+    try:
+        x_start = settling_start(x[before], doc[before], **settle_kw)
+    except ValueError as err:
+        raise ValueError(f"study region is empty: before x_end = {x_end:.6g} m, {err}") from err
+    if x_start >= x_end:
+        raise ValueError(f"study region is empty: DOC settles at x = {x_start:.6g} m, not before x_end = {x_end:.6g} m")
+    return x_start, x_end
+
+
+def _steps(x):
+    """Cutter advancement per time step, |dX| (m), paired with the sample ending the step."""
+    return np.abs(np.diff(np.asarray(x, dtype=float)))
+
+
+def mse_x(fx, doc, x, *, thickness_m: float = 1.0) -> float:
+    """MSE from the horizontal force, seed Eq. (4.1), in Pa (J/m^3).
+
+    MSE = sum_t (F_x dX) / (Z * sum_t (Y dX)), over the time steps t1..t2 of
+    the study region: horizontal work over the volume swept by the tip depth Y.
+    The force on the cutter face is the reaction to ``fx`` (rock on cutter),
+    so the work done on the rock is -fx * dX for an advance dX; each step's
+    |dX| is paired with the force and DOC recorded at its end.  ``fx`` is in
+    N per metre of thickness, so F_x = fx * Z and Z cancels: for constant
+    force and depth the result is fx / DOC, i.e. F_x / (DOC * Z).
+    """
+    fx, doc, x = (np.asarray(v, dtype=float) for v in (fx, doc, x))
+    force_n = fx * thickness_m  # F_x of Eq. 4.1, N, on the whole extruded cutter
+    work_j = -np.sum(force_n[1:] * np.diff(x))  # minus: a force resisting the advance does work on the rock
+    volume_m3 = thickness_m * np.sum(doc[1:] * _steps(x))
+    return float(work_j / volume_m3)
+
+
+def mse_total(fx, fy, doc, x, *, thickness_m: float = 1.0) -> float:
+    """MSE with the total force magnitude |F| = hypot(fx, fy) in place of F_x in Eq. (4.1), Pa.
+
+    One reading of Table 5-1's MSE_T ("with respect to the total forces"):
+    sum(|F| |dX|) / (Z sum(Y |dX|)).  Note: Table 5-1 prints MSE_T only
+    0.7-3.6 % above MSE_X under a 150 kN/m load, which this reading cannot
+    give at any realistic DOC; :func:`mse_total_work` is consistent with it.
+    """
+    fx, fy, doc, x = (np.asarray(v, dtype=float) for v in (fx, fy, doc, x))
+    dx = _steps(x)
+    work_j = np.sum(np.hypot(fx, fy)[1:] * thickness_m * dx)
+    return float(work_j / (thickness_m * np.sum(doc[1:] * dx)))
+
+
+def mse_total_work(fx, fy, doc, x, y, *, thickness_m: float = 1.0) -> float:
+    """MSE from the total work of both force components, Pa: -sum(fx dX + fy dY) / (Z sum(Y |dX|)).
+
+    Eq. (4.1) with the vertical work added (the load does work as the cutter
+    sinks); an alternative reading of Table 5-1's MSE_T.
+    """
+    fx, fy, doc, x, y = (np.asarray(v, dtype=float) for v in (fx, fy, doc, x, y))
+    work_j = -thickness_m * np.sum(fx[1:] * np.diff(x) + fy[1:] * np.diff(y))
+    return float(work_j / (thickness_m * np.sum(doc[1:] * _steps(x))))
+
+
+def rop_appendix_c(x, y, time, surface_y: float) -> float:
+    """Rate of penetration in 2D by seed Appendix C, m/s.
+
+    1. Volume removed (per metre) = integral of the tip depth (surface_y - y)
+       over the cutting distance (trapezoidal rule, m^2).
+    2. Divided by the cutting distance |x_end - x_start|: the average DOC (m).
+    3. Divided by the simulation time t_end - t_start (s): ROP (m/s).
+    """
+    x, y, time = (np.asarray(v, dtype=float) for v in (x, y, time))
+    area = abs(integrate.trapezoid(surface_y - y, x))
+    distance = abs(x[-1] - x[0])
+    duration = time[-1] - time[0]
+    if distance <= 0 or duration <= 0:
+        raise ValueError("need a positive cutting distance and duration")
+    return float(area / distance / duration)
+
+
+def m_per_s_to_m_per_h(v):
+    """Convert a speed from m/s to m/h."""
+    return v * SECONDS_PER_HOUR
+
+
+def mrr(removed_area, time) -> float:
+    """Material removal rate, m^2/s (m^3/s per metre of thickness): removed area / elapsed time.
+
+    ``time`` is the elapsed time in s, or an array of sample times whose span is used.
+    """
+    t = np.asarray(time, dtype=float)
+    duration = float(t) if t.ndim == 0 else float(t.max() - t.min())
+    if duration <= 0:
+        raise ValueError("elapsed time must be positive")
+    return float(removed_area) / duration
+
+
+def drilling_metrics(
+    series: pd.DataFrame,
+    surface_y: float,
+    right_wall_x: float,
+    margin: float = 0.03,
+    **settle_kw,
+) -> dict:
+    """All cutting metrics over the study region; units are in the key names.
+
+    Keys: x_start_m, x_end_m, n_samples, duration_s, cut_distance_m,
+    mean_doc_m (Appendix C average DOC), removed_area_m2 (m^3 per metre),
+    mean_fx_N_per_m, mean_fy_N_per_m (rock on cutter, time means),
+    mse_x_Pa (Eq. 4.1), mse_total_Pa (|F|), mse_total_work_Pa (fx dX + fy dY),
+    rop_m_per_s, rop_m_per_h (Appendix C), mrr_m2_per_s.
+    """
+    x_start, x_end = study_region(series, surface_y, right_wall_x, margin, **settle_kw)
+    x_all = series["x"].to_numpy(dtype=float)
+    reg = series[(x_all >= x_start) & (x_all <= x_end)]
+    if len(reg) < 2:
+        raise ValueError(f"study region [{x_start:.6g}, {x_end:.6g}] m holds fewer than 2 samples")
+    t, x, y = (reg[c].to_numpy(dtype=float) for c in ("time", "x", "y"))
+    fx, fy = reg["fx"].to_numpy(dtype=float), reg["fy"].to_numpy(dtype=float)
+    doc = surface_y - y
+    area = abs(float(integrate.trapezoid(doc, x)))
+    distance = abs(x[-1] - x[0])
+    rop = rop_appendix_c(x, y, t, surface_y)
+    return {
+        "x_start_m": x_start,
+        "x_end_m": x_end,
+        "n_samples": int(len(reg)),
+        "duration_s": float(t[-1] - t[0]),
+        "cut_distance_m": float(distance),
+        "mean_doc_m": area / distance,
+        "removed_area_m2": area,
+        "mean_fx_N_per_m": float(fx.mean()),
+        "mean_fy_N_per_m": float(fy.mean()),
+        "mse_x_Pa": mse_x(fx, doc, x),
+        "mse_total_Pa": mse_total(fx, fy, doc, x),
+        "mse_total_work_Pa": mse_total_work(fx, fy, doc, x, y),
+        "rop_m_per_s": rop,
+        "rop_m_per_h": m_per_s_to_m_per_h(rop),
+        "mrr_m2_per_s": mrr(area, t),
+    }

@@ -1,0 +1,113 @@
+"""The `dempipe` command: parses, calls the library, prints. Exit codes: 0 done, 2 bad input
+(nothing started), 1 the simulation failed."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from .errors import InputError, SimulationError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="Scenario files -> LAMMPS decks -> runs -> drilling and rock-mechanics numbers.")
+
+SET_HELP = "override a field: --set rock.min_diameter=6e-4 (repeatable)"
+TEMPLATES_HELP = "folder searched before the built-in templates"
+
+
+def _fail(exc: Exception) -> None:
+    if isinstance(exc, InputError):
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2)
+    if isinstance(exc, SimulationError):
+        typer.echo(f"failed: {exc}", err=True)
+        if exc.run_dir is not None:
+            typer.echo(f"run folder (status failed): {exc.run_dir}", err=True)
+        raise typer.Exit(1)
+    raise exc
+
+
+@app.command()
+def run(scenario: str = typer.Argument(..., help="built-in scenario name or a scenario file"),
+        set_: List[str] = typer.Option([], "--set", help=SET_HELP),
+        np: int = typer.Option(1, "--np", help="MPI ranks (mpiexec of the mpich wheel)"),
+        runs_dir: Path = typer.Option(Path("runs"), "--runs-dir", help="where run folders go"),
+        force: bool = typer.Option(False, "--force", help="run again even if a finished run exists"),
+        quiet: bool = typer.Option(False, "--quiet", help="no progress bar, no chatter"),
+        templates: Optional[Path] = typer.Option(None, "--templates", help=TEMPLATES_HELP),
+        cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="specimen cache (default ~/.cache/dempipe or $DEMPIPE_CACHE)")):
+    """Run a scenario; the last line printed is the run folder."""
+    from .runs import execute
+    from .scenes import RunOptions
+
+    opts = RunOptions(ranks=np, runs_dir=runs_dir, force=force, templates=templates, cache_dir=cache_dir,
+                      progress=(not quiet) and sys.stderr.isatty())
+    try:
+        result = execute(scenario, set_, opts)
+    except (InputError, SimulationError) as exc:
+        _fail(exc)
+    if not quiet:
+        for msg in result.messages:
+            typer.echo(msg)
+        m = result.metrics
+        typer.echo(f"done on {m.get('ranks', np)} MPI rank(s) in {m.get('wall_time_s', 0):.1f} s")
+        for key in sorted(m):
+            if isinstance(m[key], (int, float)) and not isinstance(m[key], bool):
+                typer.echo(f"  {key:32s} {m[key]:.6g}")
+    typer.echo(str(result.path))
+
+
+@app.command()
+def render(scenario: str = typer.Argument(..., help="built-in scenario name or a scenario file"),
+           out: Path = typer.Option(..., "--out", help="folder for the deck"),
+           set_: List[str] = typer.Option([], "--set", help=SET_HELP),
+           templates: Optional[Path] = typer.Option(None, "--templates", help=TEMPLATES_HELP)):
+    """Write the deck(s) only, runnable by the wheel's bare `lmp -in in.lammps`."""
+    from .runs import resolve, write_inputs
+
+    try:
+        res = resolve(scenario, set_, templates)
+    except InputError as exc:
+        _fail(exc)
+    write_inputs(out, res)
+    for name in res.prepared.decks:
+        typer.echo(str(out / name))
+
+
+@app.command()
+def show(scenario: str = typer.Argument(..., help="built-in scenario name or a scenario file"),
+         set_: List[str] = typer.Option([], "--set", help=SET_HELP)):
+    """Print the resolved scenario, every default filled in (TOML)."""
+    import tomli_w
+
+    from . import scenario as sc
+    from .runs import _drop_none
+
+    try:
+        model = sc.load(scenario, set_)
+    except InputError as exc:
+        _fail(exc)
+    typer.echo(tomli_w.dumps(_drop_none(model.model_dump(mode="json"))), nl=False)
+
+
+@app.command()
+def scenarios():
+    """List the built-in scenarios, one line each."""
+    import tomllib
+
+    from .scenario import builtin_scenarios
+
+    for name, path in sorted(builtin_scenarios().items()):
+        data = tomllib.loads(path.read_text())
+        typer.echo(f"{name:20s} {data.get('scene', '?'):12s} {data.get('summary', '')}")
+
+
+def main() -> None:  # pragma: no cover
+    app()
+
+
+if __name__ == "__main__":  # pragma: no cover
+    app()

@@ -1,0 +1,98 @@
+"""Bond models: the material's choice of how bonded disks hold together.
+
+Each model names the LAMMPS styles it needs, the template partial that writes it, and the
+mapping from the seed's parallel-bond micro-parameters (seed 3.2.3.2: modulus E_b, kn/ks,
+radius multiplier lambda, tensile strength sigma_c, shear strength tau_c) to its coefficients.
+LAMMPS bond coefficients are per bond *type*, not per bond as in PFC, so the bond geometry
+uses the specimen's mean disk radius r (A = 2 lambda r t, L = 2 r, I = t (2 lambda r)^3 / 12).
+
+* ``spring`` -- `bpm/spring`: central force only, k = E_b A / L = E_b lambda t; breaks when
+  |strain| > epsilon_c = sigma_c / E_b, in tension *and* in compression; no shear or bending
+  strength. Fast: ~10 ns per bond-step (guide, section 6).
+* ``rotational`` -- `bpm/rotational`: normal, shear, bending and twisting springs like the
+  parallel bond: kr = E_b lambda t, ks = kr / (kn/ks), kb = E_b I / L; critical force
+  Fr_c = sigma_c A, Fs_c = tau_c A, critical bending torque Tb_c = sigma_c I / (lambda r).
+  It breaks on a sum of force and torque ratios (not PFC's maximum-stress rule) and ran
+  ~10x slower per bond in 2D (167 ns per bond-step).
+
+A further model (our own contact models, a later issue) is one more entry in BOND_MODELS.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+from .base import THICKNESS
+
+
+@dataclass(frozen=True)
+class BondGeometry:
+    """What a bond's coefficients depend on besides the material: the mean disk radius (m),
+    the mean disk mass (kg per metre) and the damping ratio used for the bond dashpots."""
+
+    mean_radius: float
+    mean_mass: float
+    damping_ratio: float
+
+
+def _dashpot(k: float, mass: float, zeta: float) -> float:
+    """Viscous coefficient for a fraction zeta of critical damping of a pair of masses m."""
+    return 2.0 * zeta * math.sqrt(k * mass / 2.0)
+
+
+def spring_coefficients(bond, geom: BondGeometry) -> dict:
+    k = bond.modulus * bond.radius_multiplier * THICKNESS
+    return {
+        "k": k,
+        "epsilon_c": bond.tensile_strength / bond.modulus,
+        "gamma": _dashpot(k, geom.mean_mass, geom.damping_ratio),
+        "k_max": k,
+        "k_rot_max": 0.0,
+    }
+
+
+def rotational_coefficients(bond, geom: BondGeometry) -> dict:
+    lam, r, t = bond.radius_multiplier, geom.mean_radius, THICKNESS
+    area = 2.0 * lam * r * t
+    length = 2.0 * r
+    inertia = t * (2.0 * lam * r) ** 3 / 12.0
+    kr = bond.modulus * area / length
+    ks = kr / bond.stiffness_ratio
+    kb = bond.modulus * inertia / length
+    tcb = bond.tensile_strength * inertia / (lam * r)
+    return {
+        "kr": kr,
+        "ks": ks,
+        "kt": kb,  # twisting is out of plane in 2D: given the bending value, never loaded
+        "kb": kb,
+        "fcr": bond.tensile_strength * area,
+        "fcs": bond.shear_strength * area,
+        "tct": tcb,
+        "tcb": tcb,
+        "gamma_r": _dashpot(kr, geom.mean_mass, geom.damping_ratio),
+        "gamma_s": _dashpot(ks, geom.mean_mass, geom.damping_ratio),
+        "gamma_t": 0.0,
+        "gamma_b": 0.0,
+        "k_max": max(kr, ks),
+        "k_rot_max": kb,
+    }
+
+
+@dataclass(frozen=True)
+class BondModel:
+    name: str
+    partial: str
+    styles: tuple[tuple[str, str], ...]
+    coefficients: Callable[..., dict]
+
+
+BOND_MODELS: dict[str, BondModel] = {
+    "spring": BondModel(
+        "spring", "_bond_spring.j2", (("bond", "bpm/spring"),), spring_coefficients
+    ),
+    "rotational": BondModel(
+        "rotational", "_bond_rotational.j2", (("bond", "bpm/rotational"),), rotational_coefficients
+    ),
+}

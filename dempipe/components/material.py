@@ -1,0 +1,129 @@
+"""The rock material: density, the linear contact and the bond (seed 3.2, Table 3-1, Table 6-1).
+
+A material file (TOML) holds the micro-parameters that go into LAMMPS and, optionally, the
+macro-properties they are meant to produce (`targets`). The built-ins live in
+`dempipe/materials/`; a path to any other file works the same way.
+
+How PFC's micro-parameters map to LAMMPS (disks are cylinders of thickness t = 1 m):
+
+* Contact (pair_style granular, `hooke` + `linear_history`): PFC's linear model gives
+  kn = E_c * A / L with A = 2 r t and L = 2 r, so kn = E_c * t, the same for every pair
+  (N/m per metre of thickness). kt = kn / (kn/ks). Friction mu is the Coulomb limit (Eq. 3.3).
+  Contact viscous damping is a critical-damping ratio zeta; LAMMPS's `coeff_restitution`
+  damping takes a restitution coefficient e = exp(-pi zeta / sqrt(1 - zeta^2)).
+* Bonds: see `dempipe.components.bonds` (the bond model is the material's choice).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Optional
+
+from pydantic import Field, ValidationError
+
+from ..errors import InputError
+from .base import THICKNESS, Name, Strict, Summary
+from .bonds import BOND_MODELS
+
+
+class Contact(Strict):
+    """Linear contact between disks (seed 3.2.1, 3.2.2)."""
+
+    modulus: float = Field(gt=0, le=1e13, description="effective contact modulus E_c, Pa")
+    stiffness_ratio: float = Field(2.5, gt=0, le=100, description="kn/ks, -")
+    friction: float = Field(0.5, ge=0, le=10, description="Coulomb friction coefficient mu, -")
+    damping_ratio: float = Field(
+        0.2, ge=0, lt=1, description="contact viscous damping, fraction of critical, -"
+    )
+
+    @property
+    def kn(self) -> float:
+        """Normal stiffness, N/m per metre of thickness: kn = E_c * t."""
+        return self.modulus * THICKNESS
+
+    @property
+    def kt(self) -> float:
+        """Shear stiffness, N/m per metre of thickness."""
+        return self.kn / self.stiffness_ratio
+
+    @property
+    def restitution(self) -> float:
+        """Restitution coefficient equivalent to `damping_ratio` for a linear spring-dashpot."""
+        return restitution_from_damping_ratio(self.damping_ratio)
+
+
+class Bond(Strict):
+    """Parallel-bond micro-parameters (seed 3.2.3.2); `model` picks the LAMMPS bond style."""
+
+    model: Name = Field("spring", description=f"bond model: one of {sorted(BOND_MODELS)}")
+    modulus: float = Field(gt=0, le=1e13, description="bond modulus E_b, Pa")
+    stiffness_ratio: float = Field(2.5, gt=0, le=100, description="bond kn/ks, -")
+    radius_multiplier: float = Field(1.0, gt=0, le=1, description="lambda: bond radius / min(r1, r2), -")
+    tensile_strength: float = Field(gt=0, le=1e11, description="bond tensile strength sigma_c, Pa")
+    shear_strength: float = Field(gt=0, le=1e11, description="bond shear strength (cohesion) tau_c, Pa")
+
+    def model_post_init(self, __context) -> None:
+        if self.model not in BOND_MODELS:
+            raise ValueError(f"unknown bond model {self.model!r}; allowed: {sorted(BOND_MODELS)}")
+
+
+class Targets(Strict):
+    """Macro-properties the micro-parameters are meant to give (Table 6-1); SI units."""
+
+    ucs: float = Field(gt=0, le=1e10, description="uniaxial compressive strength, Pa")
+    young: Optional[float] = Field(None, gt=0, description="Young's modulus E, Pa")
+    poisson: Optional[float] = Field(None, gt=-1, lt=0.5, description="Poisson's ratio, -")
+    tensile: Optional[float] = Field(None, gt=0, description="direct tensile strength T, Pa")
+    friction_angle: Optional[float] = Field(None, gt=0, lt=90, description="friction angle, degrees")
+
+
+class Material(Strict):
+    """A synthetic rock: what goes into the deck and what it should reproduce."""
+
+    name: Name
+    summary: Summary = ""
+    calibrated: bool = Field(False, description="true once `dempipe calibrate` has fitted it")
+    density: float = Field(gt=0, le=30000, description="particle density, kg/m^3")
+    contact: Contact
+    bond: Bond
+    targets: Targets
+
+
+def restitution_from_damping_ratio(zeta: float) -> float:
+    """e = exp(-pi zeta / sqrt(1 - zeta^2)), the linear spring-dashpot's restitution."""
+    if zeta <= 0:
+        return 1.0
+    return math.exp(-math.pi * zeta / math.sqrt(1.0 - zeta * zeta))
+
+
+def builtin_materials() -> dict[str, Path]:
+    """Names of the built-in material files and their paths."""
+    root = resources.files("dempipe.materials")
+    return {p.name[:-5]: Path(str(p)) for p in root.iterdir() if p.name.endswith(".toml")}
+
+
+def load_material(ref: str) -> Material:
+    """A built-in material by name, or a material file by path; InputError if bad."""
+    builtins = builtin_materials()
+    if ref in builtins:
+        path = builtins[ref]
+    else:
+        path = Path(ref).expanduser()
+        if not path.is_file():
+            raise InputError(
+                f"material: {ref!r} is neither a built-in ({', '.join(sorted(builtins))}) "
+                "nor a readable material file"
+            )
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"material file {path}: not valid TOML: {exc}") from None
+    try:
+        return Material.model_validate(data)
+    except ValidationError as exc:
+        from ..scenario import format_validation_error
+
+        raise InputError(format_validation_error(exc, where=f"material file {path}")) from None

@@ -1,0 +1,187 @@
+"""Finding and starting LAMMPS: the PyPI wheel, its MPI library, N ranks, its errors.
+
+A deck always runs in a child process (``python -m dempipe.worker``, under the mpich wheel's
+``mpiexec`` for N > 1 ranks): a LAMMPS abort or a Ctrl-C then never takes the caller down
+with it, and the parent can follow ``log.lammps`` for the progress bar.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import os
+import re
+import subprocess
+import sys
+import time
+from functools import lru_cache
+from importlib import metadata
+from pathlib import Path
+from typing import Iterable, Optional
+
+from .errors import SimulationError
+
+ERROR_FILE = "engine_error.json"
+DONE_FILE = "engine_done.json"
+
+
+def _dist_file(dist: str, name: str) -> Optional[Path]:
+    try:
+        files = metadata.files(dist) or []
+    except metadata.PackageNotFoundError:
+        return None
+    for f in files:
+        if f.name == name:
+            return Path(f.locate()).resolve()
+    return None
+
+
+@lru_cache(maxsize=1)
+def load_mpi_library() -> Path:
+    """Load libmpi.so.12 from the mpich wheel (liblammps needs it) before `import lammps`."""
+    path = _dist_file("mpich", "libmpi.so.12")
+    if path is None or not path.exists():
+        raise SimulationError(
+            "the mpich wheel's libmpi.so.12 was not found: install dempipe's dependencies "
+            "(`pip install .` installs lammps and mpich)"
+        )
+    ctypes.CDLL(str(path), mode=ctypes.RTLD_GLOBAL)
+    return path
+
+
+def mpiexec() -> Path:
+    path = _dist_file("mpich", "mpiexec")
+    if path is None:
+        raise SimulationError("the mpich wheel's mpiexec was not found")
+    return path
+
+
+def lmp_binary() -> Path:
+    path = _dist_file("lammps", "lmp")
+    if path is None:
+        raise SimulationError("the lammps wheel's lmp binary was not found")
+    return path
+
+
+def open_lammps(log: Optional[str] = "none"):
+    """An in-process LAMMPS instance (for the worker and for quick style checks)."""
+    load_mpi_library()
+    import lammps  # noqa: PLC0415 - must follow the MPI library
+
+    return lammps.lammps(cmdargs=["-log", log or "none", "-screen", "none", "-nocite"])
+
+
+def missing_styles(lmp, styles: Iterable[tuple[str, str]]) -> list[str]:
+    """The (category, style) pairs this LAMMPS lacks, as 'category style' strings."""
+    return [f"{cat} {name}" for cat, name in styles if not lmp.has_style(cat, name)]
+
+
+_RUN_RE = re.compile(r"^\s*run\s+(\d+)")
+_STEP_RE = re.compile(r"^\s+(\d+)\s")
+
+
+class LogFollower:
+    """Reads new lines of log.lammps: which `run N` is going and the latest thermo step."""
+
+    def __init__(self, path: Path):
+        self.path, self.pos, self.run_total, self.run_start, self.step = path, 0, 0, None, 0
+        self.runs_seen, self.partial = 0, ""
+
+    def poll(self) -> None:
+        if not self.path.exists():
+            return
+        with open(self.path, "r", errors="replace") as fh:
+            fh.seek(self.pos)
+            chunk = fh.read()
+            self.pos = fh.tell()
+        lines = (self.partial + chunk).split("\n")
+        self.partial = lines.pop()
+        for line in lines:
+            m = _RUN_RE.match(line)
+            if m:
+                self.run_total, self.run_start = int(m.group(1)), None
+                self.runs_seen += 1
+                continue
+            m = _STEP_RE.match(line)
+            if m and line.split()[0].isdigit():
+                step = int(m.group(1))
+                if self.run_start is None:
+                    self.run_start = step
+                self.step = step
+
+
+def _progress(follower: LogFollower, proc: subprocess.Popen, label: str) -> None:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+    columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+               TextColumn("{task.fields[rate]:>8} steps/s"), TimeRemainingColumn()]
+    from rich.console import Console
+
+    with Progress(*columns, transient=True, console=Console(stderr=True)) as bar:
+        task = bar.add_task(label, total=1, rate="-")
+        seen, t_run, s_run = -1, time.time(), 0
+        while proc.poll() is None:
+            follower.poll()
+            if follower.runs_seen != seen:
+                seen, t_run, s_run = follower.runs_seen, time.time(), follower.step
+                bar.reset(task, total=max(follower.run_total, 1), rate="-")
+            done = follower.step - (follower.run_start or follower.step)
+            rate = (follower.step - s_run) / max(time.time() - t_run, 1e-9)
+            bar.update(task, completed=min(done, follower.run_total),
+                       description=f"{label}: run {follower.runs_seen}", rate=f"{rate:,.0f}")
+            time.sleep(0.25)
+
+
+def last_error_line(log: Path) -> Optional[str]:
+    if not log.exists():
+        return None
+    lines = log.read_text(errors="replace").splitlines()
+    for line in reversed(lines):
+        if line.startswith("ERROR"):
+            return line.strip()
+    return None
+
+
+def run_deck(run_dir: Path, deck: str, styles: Iterable[tuple[str, str]], ranks: int = 1,
+             log_name: str = "log.lammps", progress: bool = False, label: str = "lammps") -> dict:
+    """Run `deck` (a file in run_dir) on `ranks` MPI ranks; return the worker's done record.
+
+    Raises SimulationError quoting LAMMPS's message and the log path when it fails.
+    """
+    run_dir = Path(run_dir)
+    for name in (ERROR_FILE, DONE_FILE):
+        (run_dir / name).unlink(missing_ok=True)
+    job = {"deck": deck, "log": log_name, "styles": [list(s) for s in styles]}
+    (run_dir / "engine_job.json").write_text(json.dumps(job))
+    run_dir = run_dir.resolve()
+    cmd = [sys.executable, "-m", "dempipe.worker", str(run_dir)]
+    if ranks > 1:
+        cmd = [str(mpiexec()), "-n", str(ranks)] + cmd
+    log = run_dir / log_name
+    out = open(run_dir / "engine.out", "w")
+    env = dict(os.environ)
+    env.setdefault("OMP_NUM_THREADS", "1")
+    proc = subprocess.Popen(cmd, cwd=run_dir, stdout=out, stderr=subprocess.STDOUT, env=env)
+    try:
+        if progress:
+            _progress(LogFollower(log), proc, label)
+        rc = proc.wait()
+    except KeyboardInterrupt:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        raise SimulationError("interrupted by the user", run_dir=run_dir, log_path=log) from None
+    finally:
+        out.close()
+    err_file, done_file = run_dir / ERROR_FILE, run_dir / DONE_FILE
+    if err_file.exists():
+        info = json.loads(err_file.read_text())
+        raise SimulationError(f"LAMMPS failed: {info['message']} (log: {log})", run_dir=run_dir, log_path=log)
+    if rc != 0 or not done_file.exists():
+        line = last_error_line(log)
+        tail = (run_dir / "engine.out").read_text(errors="replace").strip().splitlines()[-5:]
+        msg = line or (" | ".join(tail) if tail else f"exit code {rc}")
+        raise SimulationError(f"LAMMPS failed (exit code {rc}): {msg} (log: {log})", run_dir=run_dir, log_path=log)
+    return json.loads(done_file.read_text())

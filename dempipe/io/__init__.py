@@ -1,0 +1,1 @@
+"""Readers of what LAMMPS writes: files in, numpy/pandas out; no analysis here."""

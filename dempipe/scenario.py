@@ -1,0 +1,148 @@
+"""Scenario files: TOML, validated against the scene's schema, with ``--set`` overrides.
+
+Every field has a unit (SI), a default and an allowed range (see ``dempipe show``). Unknown keys
+are errors: a typo must never fall back silently to a default. Errors name the field, the value
+and what is allowed, and are raised before anything is rendered or started.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any, Optional
+
+from pydantic import BaseModel, Field, ValidationError
+
+from .components.base import Name, PathText, Strict, Summary
+from .errors import InputError
+
+
+class RunSettings(Strict):
+    """Engine-side settings common to every scene."""
+
+    thermo_every: int = Field(1000, ge=1, le=10_000_000, description="steps between thermo lines in log.lammps")
+    templates: Optional[PathText] = Field(
+        None, description="folder searched before the built-in templates (a partial of the same name overrides it)"
+    )
+
+
+class ScenarioBase(Strict):
+    """What every scenario has; a scene adds its own sections."""
+
+    scene: Name = Field(description="which scene: template and driver")
+    summary: Summary = Field("", description="one line shown by `dempipe scenarios` (never rendered)")
+    material: PathText = Field("medium", description="a built-in material name or a material file path")
+    run: RunSettings = RunSettings()
+
+
+def builtin_scenarios() -> dict[str, Path]:
+    root = resources.files("dempipe.scenarios")
+    return {p.name[:-5]: Path(str(p)) for p in root.iterdir() if p.name.endswith(".toml")}
+
+
+def _read(ref: str) -> tuple[dict, str]:
+    builtins = builtin_scenarios()
+    if ref in builtins:
+        path = builtins[ref]
+    else:
+        path = Path(ref).expanduser()
+        if not path.is_file():
+            raise InputError(
+                f"scenario: {ref!r} is neither a built-in ({', '.join(sorted(builtins))}) nor a file"
+            )
+    try:
+        return tomllib.loads(path.read_text()), str(path)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"scenario file {path}: not valid TOML: {exc}") from None
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """'rock.min_diameter=6e-4' -> (['rock', 'min_diameter'], 6e-4). Values parse as TOML
+    (numbers, booleans, quoted strings, arrays); anything else is taken as a bare string."""
+    if "=" not in text:
+        raise InputError(f"--set {text!r}: expected key=value, e.g. rock.min_diameter=6e-4")
+    key, raw = text.split("=", 1)
+    parts = key.strip().split(".")
+    if not all(p.isidentifier() for p in parts):
+        raise InputError(f"--set {text!r}: {key!r} is not a dotted field name")
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return parts, value
+
+
+def apply_overrides(data: dict, overrides: list[str]) -> dict:
+    data = copy.deepcopy(data)
+    for text in overrides:
+        parts, value = parse_override(text)
+        node = data
+        for p in parts[:-1]:
+            nxt = node.setdefault(p, {})
+            if not isinstance(nxt, dict):
+                raise InputError(f"--set {text!r}: {p!r} is a value, not a section")
+            node = nxt
+        node[parts[-1]] = value
+    return data
+
+
+def _field_help(model: type[BaseModel], loc: tuple) -> str:
+    """The description (unit and meaning) and bounds of the field at loc, if it is one."""
+    cls, info = model, None
+    for part in loc:
+        if not (isinstance(cls, type) and issubclass(cls, BaseModel)) or part not in cls.model_fields:
+            return ""
+        info = cls.model_fields[part]
+        ann = info.annotation
+        cls = next((a for a in getattr(ann, "__args__", (ann,)) if isinstance(a, type)), ann)
+    if info is None:
+        return ""
+    bounds = []
+    for m in info.metadata:
+        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
+            v = getattr(m, attr, None)
+            if v is not None:
+                bounds.append(f"{sym} {v}")
+    text = info.description or ""
+    if bounds:
+        text += ("; " if text else "") + "allowed: " + ", ".join(bounds)
+    return text
+
+
+def format_validation_error(exc: ValidationError, where: str = "scenario",
+                            model: Optional[type[BaseModel]] = None) -> str:
+    lines = [f"{where}: {exc.error_count()} invalid field(s)"]
+    for err in exc.errors():
+        loc = tuple(p for p in err["loc"] if isinstance(p, str))
+        field = ".".join(str(p) for p in err["loc"]) or "(top level)"
+        msg = err["msg"]
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key (check the spelling; `dempipe show` lists every field)"
+        if err["type"] == "string_pattern_mismatch":
+            msg = "not allowed: only a single-line name (letters, digits, _ - .) may reach a deck"
+        value = err.get("input")
+        shown = repr(value) if not isinstance(value, dict) else "{...}"
+        help_text = _field_help(model, loc) if model is not None else ""
+        line = f"  {field} = {shown}: {msg}"
+        if help_text:
+            line += f" [{help_text}]"
+        lines.append(line)
+    return "\n".join(lines)
+
+
+def load(ref: str, overrides: list[str] = ()) -> BaseModel:
+    """Read a scenario (built-in name or file), apply overrides, validate with its scene's schema."""
+    from .scenes import SCENES
+
+    data, source = _read(ref)
+    data = apply_overrides(data, list(overrides))
+    scene = data.get("scene")
+    if scene not in SCENES:
+        raise InputError(f"{source}: scene = {scene!r}: unknown scene; allowed: {', '.join(sorted(SCENES))}")
+    model = SCENES[scene].scenario_model
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise InputError(format_validation_error(exc, where=source, model=model)) from None

@@ -1,0 +1,52 @@
+"""Scenes: a scenario schema, a template, and the Python that runs it.
+
+Adding a scene is a module here with a `Scene` subclass, its template in templates/, and
+built-in scenario files in dempipe/scenarios/; then one line in SCENES.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional
+
+
+@dataclass
+class Prepared:
+    """A scene rendered for one scenario: its decks (file name -> text) and the styles they use."""
+
+    decks: dict[str, str]
+    styles: list[tuple[str, str]]
+    main: str = "in.lammps"
+    extra: dict = field(default_factory=dict)
+
+
+@dataclass
+class RunOptions:
+    ranks: int = 1
+    runs_dir: Path = Path("runs")
+    force: bool = False
+    progress: bool = False
+    templates: Optional[Path] = None
+    cache_dir: Optional[Path] = None
+
+
+class Scene:
+    name: str = ""
+    scenario_model: type = None
+    summary: str = ""
+
+    def prepare(self, scenario, material, templates: Optional[Path]) -> Prepared:
+        raise NotImplementedError
+
+    def execute(self, run_dir: Path, scenario, material, prepared: Prepared, options: RunOptions) -> dict:
+        raise NotImplementedError
+
+
+def _registry() -> dict[str, Scene]:
+    from .specimen import SpecimenScene
+
+    return {s.name: s for s in (SpecimenScene(),)}
+
+
+SCENES: dict[str, Scene] = _registry()

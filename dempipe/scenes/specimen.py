@@ -1,0 +1,204 @@
+"""The specimen scene: a bonded synthetic rock generated in a material vessel (seed 3.3).
+
+Created at half size, grown frictionless, isotropic stress servoed to a target, floaters
+removed, bonds installed between exactly the touching disks, friction assigned, vessel removed,
+relaxed. The result is a binary restart (it keeps the bonds' reference states; a data file
+does not) cached under the hash of its deck, so every later scene or test that asks for the
+same specimen loads it instead of generating it again.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import time
+from pathlib import Path
+from typing import Optional
+
+from pydantic import Field
+
+from .. import engine
+from ..components.bonds import BOND_MODELS, BondGeometry
+from ..components.packing import Packing, Relax
+from ..components.rock import Rock
+from ..components.timestep import derive_timestep, disk_mass
+from ..errors import SimulationError
+from ..render import render
+from ..scenario import ScenarioBase
+from . import Prepared, RunOptions, Scene
+
+BASE_STYLES = [
+    ("atom", "bpm/sphere"), ("pair", "granular"), ("fix", "wall/gran"), ("fix", "nve/sphere"),
+    ("fix", "nve/bpm/sphere"), ("fix", "enforce2d"), ("fix", "viscous"), ("fix", "damping/cundall"),
+    ("compute", "stress/atom"), ("compute", "contact/atom"), ("compute", "pair/local"),
+    ("compute", "nbond/atom"), ("command", "create_bonds"), ("bond", "zero"),
+]
+
+
+class SpecimenScenario(ScenarioBase):
+    scene: str = "specimen"
+    rock: Rock = Rock()
+    packing: Packing = Packing()
+    relax: Relax = Relax()
+
+
+def cache_root(options: RunOptions) -> Path:
+    if options.cache_dir is not None:
+        return Path(options.cache_dir)
+    env = os.environ.get("DEMPIPE_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "dempipe"
+
+
+def specimen_context(rock: Rock, packing: Packing, relax: Relax, material, thermo_every: int) -> dict:
+    """Every number the specimen deck needs, derived from the validated sections."""
+    diameters = rock.class_diameters()
+    n = rock.disk_count()
+    k = len(diameters)
+    counts = [n // k + (1 if i < n % k else 0) for i in range(k)]
+    classes = [
+        {"type": i + 1, "diameter": d, "count": c, "seed": rock.seed * 100 + i + 1}
+        for i, (d, c) in enumerate(zip(diameters, counts)) if c > 0
+    ]
+    rho = material.density
+    r_mean = rock.mean_radius()
+    m_mean = disk_mass(rho, r_mean)
+    kn_pack = packing.stiffness_factor * material.contact.kn
+    m_min_half = disk_mass(rho, rock.min_diameter / 4)
+    pack_dt = derive_timestep(packing.dt_safety, m_min_half, {"packing contact kn": kn_pack})
+
+    model = BOND_MODELS[material.bond.model]
+    bond = model.coefficients(material.bond, BondGeometry(r_mean, m_mean, material.contact.damping_ratio))
+    r_min = rock.min_diameter / 2
+    m_min = disk_mass(rho, r_min)
+    step = derive_timestep(
+        relax.dt_safety, m_min,
+        {"contact kn": material.contact.kn, "contact kt": material.contact.kt, "bond": bond["k_max"]},
+        min_inertia=0.5 * m_min * r_min ** 2, rot_stiffnesses={"bond bending": bond["k_rot_max"]},
+    )
+    d_max = rock.max_diameter
+    return {
+        "rock": rock,
+        "material": material,
+        "classes": classes,
+        "class_pairs": [(a["type"], b["type"]) for i, a in enumerate(classes) for b in classes[i:]],
+        "n_disks": sum(counts),
+        "pad": d_max,
+        "inset": 0.5 * d_max * 0.5 + 0.05 * rock.min_diameter,
+        "create_overlap": 0.5 * d_max,
+        "skin": 0.15 * d_max,
+        "max_bonds_per_disk": 12,
+        "max_special_per_disk": 60,
+        "thermo_every": thermo_every,
+        "pack": {
+            "kn": kn_pack,
+            "restitution": material.contact.restitution,
+            "viscous_gamma": Packing.viscous_gamma(packing.damping_ratio, kn_pack, m_mean),
+            "dt": pack_dt.dt,
+            "growth_stages": packing.growth_stages,
+            "growth_factor": packing.growth_factor(),
+            "stage_steps": packing.stage_steps,
+            "target_stress": packing.target_stress(material.targets.ucs),
+            "stress_tolerance": packing.stress_tolerance,
+            "stress_iterations": packing.stress_iterations,
+            "servo_gain": packing.servo_gain,
+            "floater_passes": packing.floater_passes,
+        },
+        "vessel": {"kn": kn_pack, "restitution": material.contact.restitution},
+        "contact": {
+            "kn": material.contact.kn, "kt": material.contact.kt,
+            "friction": material.contact.friction, "restitution": material.contact.restitution,
+        },
+        "bond": bond,
+        "bond_partial": model.partial,
+        "relax": {"steps": relax.steps, "local_damping": relax.local_damping},
+        "dt": step.dt,
+        "timestep_notes": ["packing " + pack_dt.notes[0], *step.notes],
+    }
+
+
+LOAD_DECK = """# dempipe: load a cached specimen and check it
+{header}
+read_restart    {restart}
+compute         nb all nbond/atom
+compute         nbmean all reduce ave c_nb
+thermo_style    custom step atoms bonds c_nbmean
+run             0 post no
+print           \"\"\"{{"disks": $(atoms), "bonds": $(bonds), "mean_coordination": $(c_nbmean)}}\"\"\" file loaded.json screen no
+"""
+
+
+class SpecimenScene(Scene):
+    name = "specimen"
+    scenario_model = SpecimenScenario
+    summary = "bonded synthetic rock in a material vessel (seed 3.3)"
+
+    def styles(self, material) -> list[tuple[str, str]]:
+        return BASE_STYLES + list(BOND_MODELS[material.bond.model].styles)
+
+    def prepare(self, scenario, material, templates: Optional[Path]) -> Prepared:
+        ctx = specimen_context(scenario.rock, scenario.packing, scenario.relax, material, scenario.run.thermo_every)
+        deck = render("specimen.lammps.j2", ctx, templates)
+        return Prepared(decks={"in.lammps": deck}, styles=self.styles(material), extra={"context": ctx})
+
+    def execute(self, run_dir: Path, scenario, material, prepared: Prepared, options: RunOptions) -> dict:
+        t0 = time.time()
+        key = engine_key(prepared.decks["in.lammps"])
+        cache = cache_root(options) / "specimens" / key
+        if (cache / "specimen.restart").exists() and (cache / "metrics.json").exists():
+            return self._load_cached(run_dir, cache, prepared, options, t0)
+        done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
+                               progress=options.progress, label="specimen")
+        stats = json.loads((run_dir / "specimen_stats.json").read_text())
+        metrics = dict(stats)
+        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
+                        "from_cache": False, "specimen_key": key})
+        check_specimen(metrics)
+        store_in_cache(cache, run_dir, metrics)
+        metrics["restart"] = str(run_dir / "specimen.restart")
+        return metrics
+
+    def _load_cached(self, run_dir, cache, prepared, options, t0) -> dict:
+        header = "\n".join(l for l in (prepared.decks["in.lammps"].splitlines()) if l.startswith(
+            ("units", "dimension", "boundary", "atom_style", "comm_modify", "newton")))
+        for name in ("specimen.restart", "specimen.data"):
+            shutil.copy2(cache / name, run_dir / name)
+        (run_dir / "in.load.lammps").write_text(LOAD_DECK.format(header=header, restart="specimen.restart"))
+        done = engine.run_deck(run_dir, "in.load.lammps", prepared.styles, options.ranks, log_name="log.load.lammps")
+        loaded = json.loads((run_dir / "loaded.json").read_text())
+        metrics = json.loads((cache / "metrics.json").read_text())
+        if loaded["disks"] != metrics["disks"] or loaded["bonds"] != metrics["bonds_after_relax"]:
+            raise SimulationError(f"cached specimen {cache} does not match its record: {loaded}")
+        metrics.update({"from_cache": True, "cache": str(cache), "ranks": done["ranks"],
+                        "generation_wall_time_s": metrics.get("wall_time_s"),
+                        "wall_time_s": time.time() - t0, "restart": str(run_dir / "specimen.restart")})
+        return metrics
+
+
+def engine_key(deck: str) -> str:
+    import hashlib
+
+    return hashlib.sha256(deck.encode()).hexdigest()[:16]
+
+
+def check_specimen(m: dict) -> None:
+    """A finished specimen must be a specimen: atoms, bonds, finite numbers."""
+    bad = [k for k, v in m.items() if isinstance(v, float) and not math.isfinite(v)]
+    if bad:
+        raise SimulationError(f"specimen metrics not finite: {', '.join(bad)}")
+    if m["disks"] <= 0 or m["bonds_installed"] <= 0:
+        raise SimulationError(f"specimen has {m['disks']} disks and {m['bonds_installed']} bonds")
+
+
+def store_in_cache(cache: Path, run_dir: Path, metrics: dict) -> None:
+    """Copy the specimen into the cache atomically (a half-written cache entry is never read)."""
+    tmp = cache.parent / f".{cache.name}.{os.getpid()}.tmp"
+    tmp.mkdir(parents=True, exist_ok=True)
+    for name in ("specimen.restart", "specimen.data", "in.lammps"):
+        shutil.copy2(run_dir / name, tmp / name)
+    (tmp / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    try:
+        tmp.rename(cache)
+    except OSError:  # another process cached it first
+        shutil.rmtree(tmp, ignore_errors=True)

@@ -1,0 +1,102 @@
+"""Elastic moduli from compression curves (seed Appendix A), on synthetic curves with known answers."""
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from dempipe.analysis import lab
+
+E_TRUE = 30e9  # Pa
+NU_TRUE = 0.25
+
+
+def synthetic_curve(noise=0.003, seed=0, n=2000, toe=0.2, lin_end=0.7, eps_peak=0.002):
+    """Stress-strain curve: quadratic crack-closure toe over the first `toe` of the pre-peak strain,
+    joined tangentially to a line of slope E_TRUE, a pre-peak roll-over from `lin_end` to the peak,
+    then linear post-peak softening.  Lateral strain is -NU_TRUE * sigma / E plus dilatancy past `lin_end`,
+    so d(lateral)/d(axial) = -NU_TRUE on the linear part only.  Gaussian noise of `noise` x peak stress."""
+    rng = np.random.default_rng(seed)
+    et, el = toe * eps_peak, lin_end * eps_peak
+    eps = np.linspace(0.0, 1.6 * eps_peak, n)
+    sig = np.where(eps < et, E_TRUE * eps**2 / (2 * et), E_TRUE * (eps - et / 2))
+    sig_l = E_TRUE * (el - et / 2)
+    sig = np.where(eps > el, sig_l + E_TRUE * (eps - el) - E_TRUE * (eps - el) ** 2 / (2 * (eps_peak - el)), sig)
+    sig_peak = sig_l + E_TRUE * (eps_peak - el) / 2
+    sig = np.where(eps > eps_peak, sig_peak - 0.5 * E_TRUE * (eps - eps_peak), sig)
+    lat = -NU_TRUE * sig / E_TRUE - np.where(eps > el, 2.0 * (eps - el) ** 2 / eps_peak, 0.0)
+    sig = sig + rng.normal(0.0, noise * sig_peak, n)
+    lat = lat + rng.normal(0.0, noise * NU_TRUE * eps_peak / 2, n)
+    return eps, sig, lat, et, el, sig_peak
+
+
+def test_peak_strength():
+    eps, sig, _, _, _, sig_peak = synthetic_curve(noise=0.0)
+    assert lab.peak_strength(sig) == pytest.approx(sig_peak, rel=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("noise", [0.0, 0.003, 0.01])
+def test_linear_fit_recovers_E_and_nu(seed, noise):
+    eps, sig, lat, et, el, sig_peak = synthetic_curve(noise=noise, seed=seed)
+    r = lab.moduli_linear_fit(eps, sig, lat)
+    assert r.E_Pa == pytest.approx(E_TRUE, rel=0.02)
+    assert r.nu == pytest.approx(NU_TRUE, rel=0.02)
+    # The window leaves out the non-linear start.  A toe that joins the line tangentially has its
+    # last part within noise of the line, so "non-linear" here means: bent away from the line by
+    # more than 1.5 x the per-sample noise (0.5 % of peak when noise-free), which no single sample
+    # can show.  The strongly curved first half of the toe is always out.
+    eps_peak = 0.002
+    bend_allowed = max(1.5 * noise, 0.005) * sig_peak
+    toe_bend = E_TRUE * max(et - r.strain_start, 0.0) ** 2 / (2 * et)
+    roll_bend = E_TRUE * max(r.strain_end - el, 0.0) ** 2 / (2 * (eps_peak - el))
+    assert r.strain_start > 0.5 * et
+    assert toe_bend <= bend_allowed
+    assert roll_bend <= bend_allowed
+    # It is a long window, not a sliver: most of the true linear part is used.
+    assert (r.strain_end - r.strain_start) >= 0.8 * (el - et)
+    assert r.r2 > 0.99
+
+
+def test_full_range_fit_would_fail():
+    """The range matters: one line over the whole pre-peak curve misses E by far more than 2 %."""
+    eps, sig, lat, *_ = synthetic_curve(noise=0.003)
+    ipk = int(np.argmax(sig))
+    naive = stats.linregress(eps[: ipk + 1], sig[: ipk + 1]).slope
+    assert abs(naive / E_TRUE - 1) > 0.05
+    assert lab.moduli_linear_fit(eps, sig, lat).E_Pa == pytest.approx(E_TRUE, rel=0.02)
+
+
+def test_half_peak_secant_is_eq_A1_A2_at_point_B():
+    # Purely linear loading: point B = half the peak stress, secant = slope.
+    eps = np.linspace(0, 0.002, 201)
+    sig = E_TRUE * eps
+    lat = -NU_TRUE * eps
+    r = lab.moduli_at_half_peak(eps, sig, lat)
+    assert r.E_Pa == pytest.approx(E_TRUE, rel=1e-9)
+    assert r.nu == pytest.approx(NU_TRUE, rel=1e-9)
+    assert r.strain_start == pytest.approx(0.001, rel=1e-9)
+
+
+def test_half_peak_secant_biased_by_toe_tangent_not():
+    """Appendix A's warning: one point B misleads on a non-linear curve; the tangent at B does not here."""
+    eps, sig, lat, *_ = synthetic_curve(noise=0.0)
+    secant = lab.moduli_at_half_peak(eps, sig, lat)
+    tangent = lab.moduli_at_half_peak(eps, sig, lat, kind="tangent")
+    assert secant.E_Pa < 0.85 * E_TRUE  # the toe drags the secant down
+    assert tangent.E_Pa == pytest.approx(E_TRUE, rel=0.01)
+    assert tangent.nu == pytest.approx(NU_TRUE, rel=0.01)
+
+
+def test_no_lateral_strain_gives_nan_nu():
+    eps, sig, *_ = synthetic_curve()
+    assert np.isnan(lab.moduli_linear_fit(eps, sig).nu)
+    assert np.isnan(lab.moduli_at_half_peak(eps, sig).nu)
+
+
+def test_bad_input_raises():
+    with pytest.raises(ValueError):
+        lab.moduli_linear_fit([0, 1], [0, 1])
+    with pytest.raises(ValueError):
+        lab.moduli_at_half_peak([0, 1, 2], [0, 1])
+    with pytest.raises(ValueError):
+        lab.moduli_at_half_peak([0, 1, 2], [0, 1, 2], kind="chord")

@@ -1,0 +1,83 @@
+"""The specimen scene on the real engine (small: 20 mm x 10 mm, 0.5 mm disks, ~470 disks)."""
+
+import json
+import time
+
+import numpy as np
+import pytest
+
+from dempipe.geometry import contact_counts, touching_pairs
+from dempipe.io.lammps_data import read_data
+from dempipe.runs import execute
+from dempipe.scenes import RunOptions
+from tests.conftest import SMALL
+
+pytestmark = pytest.mark.engine
+
+
+def test_specimen_is_sound(small_specimen):
+    m = small_specimen.metrics
+    assert small_specimen.status["state"] == "done"
+    # no atom lost: only floaters in the largest class are removed, and they are counted
+    assert m["disks"] == m["disks_created"] - m["floaters_removed"]
+    assert m["floaters_removed"] <= 0.03 * m["disks_created"]
+    # bonds installed between exactly the touching pairs
+    assert m["bonds_installed"] == m["touching_pairs_at_bonding"] > m["disks"]
+    assert m["bonds_after_relax"] == m["bonds_installed"]  # relaxation breaks nothing
+    # the servo reached the target isotropic stress (seed 3.3: under 1 % of the UCS)
+    assert m["stress_converged"] == 1
+    assert abs(m["servo_isotropic_stress"] - m["target_isotropic_stress"]) <= 0.1 * m["target_isotropic_stress"]
+    assert m["target_isotropic_stress"] < 0.01 * 48.9e6
+    assert m["kinetic_energy_relax_end"] <= m["kinetic_energy_relax_start"] + 1e-30
+    assert 0.1 < m["porosity_2d"] < 0.3
+    assert 3.0 < m["mean_coordination"] < 5.0
+
+
+def test_bonds_are_the_touching_pairs(small_specimen):
+    """Recompute the touching pairs from the saved specimen: the bond list is exactly them."""
+    m = small_specimen.metrics
+    data = read_data(small_specimen.path / "specimen.data")
+    a = data.atoms
+    r = a["diameter"].to_numpy() / 2
+    index = {i: k for k, i in enumerate(a["id"])}
+    bonds = {tuple(sorted((index[i], index[j]))) for i, j in data.bonds}
+    # radii were shrunk by max_overlap/2 each after bonding: undo that to see the packing
+    pairs = touching_pairs(a["x"].to_numpy(), a["y"].to_numpy(), r + m["max_overlap_removed"] / 2)
+    assert bonds == {tuple(p) for p in pairs}
+    # every disk had 3 contacts (walls counted) or is one of the reported floaters
+    counts = contact_counts(len(a), pairs)
+    rr = r + m["max_overlap_removed"] / 2
+    walls = ((a["x"] - rr < 0).astype(int) + (a["x"] + rr > 0.02) + (a["y"] - rr < 0) + (a["y"] + rr > 0.01)).to_numpy()
+    assert int(np.sum(counts + walls < 3)) <= m["floaters_at_bonding"]
+    # no bonded pair overlaps after the shrink
+    i, j = pairs[:, 0], pairs[:, 1]
+    gap = np.hypot(a["x"].to_numpy()[i] - a["x"].to_numpy()[j], a["y"].to_numpy()[i] - a["y"].to_numpy()[j]) - r[i] - r[j]
+    assert gap.min() >= -1e-12
+
+
+def test_cached_specimen_loads_fast(small_specimen, tmp_path, cache_dir):
+    first = small_specimen.metrics["wall_time_s"]
+    t0 = time.time()
+    again = execute("specimen", SMALL, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
+    took = time.time() - t0
+    assert again.metrics["from_cache"] is True
+    assert again.metrics["disks"] == small_specimen.metrics["disks"]
+    assert took < 0.35 * first, (took, first)
+    assert (again.path / "specimen.restart").exists()
+
+
+def test_identical_scenario_reuses_the_done_folder(small_specimen):
+    again = execute("specimen", SMALL, RunOptions(runs_dir=small_specimen.path.parent))
+    assert again.reused and again.path == small_specimen.path
+    assert any("reusing" in msg for msg in again.messages)
+
+
+def test_two_ranks_give_the_same_specimen(small_specimen, tmp_path):
+    two = execute("specimen", SMALL, RunOptions(ranks=2, runs_dir=tmp_path / "runs", cache_dir=tmp_path / "cache"))
+    m1, m2 = small_specimen.metrics, two.metrics
+    assert m2["ranks"] == 2 and m2["from_cache"] is False
+    assert abs(m2["disks"] - m1["disks"]) <= 0.01 * m1["disks"]
+    assert abs(m2["bonds_installed"] - m1["bonds_installed"]) <= 0.01 * m1["bonds_installed"]
+    assert m2["bonds_installed"] == m2["touching_pairs_at_bonding"]
+    log = (two.path / "log.lammps").read_text()
+    assert "2 by 1 by 1 MPI processor grid" in log or "1 by 2 by 1 MPI processor grid" in log
