@@ -21,7 +21,12 @@ from .errors import InputError
 
 
 def package_templates() -> Path:
-    return Path(str(resources.files("dempipe.templates")))
+    """The built-in templates: `dempipe/templates` in an installed wheel; the top-level
+    `templates/` when dempipe is imported from a source checkout."""
+    try:
+        return Path(str(resources.files("dempipe.templates")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parent.parent / "templates"
 
 
 def _num(value) -> str:
