@@ -119,14 +119,16 @@ def _progress(follower: LogFollower, proc: subprocess.Popen, label: str) -> None
 
     with Progress(*columns, transient=True, console=Console(stderr=True)) as bar:
         task = bar.add_task(label, total=1, rate="-")
-        seen, t_run, s_run = -1, time.time(), 0
+        seen, t_run, t_prev = -1, time.time(), time.time()
         while proc.poll() is None:
             follower.poll()
             if follower.runs_seen != seen:
-                seen, t_run, s_run = follower.runs_seen, time.time(), follower.step
+                # the new run began after the previous poll: time it from there
+                seen, t_run = follower.runs_seen, t_prev
                 bar.reset(task, total=max(follower.run_total, 1), rate="-")
+            t_prev = time.time()
             done = follower.step - (follower.run_start or follower.step)
-            rate = (follower.step - s_run) / max(time.time() - t_run, 1e-9)
+            rate = done / max(t_prev - t_run, 1e-9)
             bar.update(task, completed=min(done, follower.run_total),
                        description=f"{label}: run {follower.runs_seen}", rate=f"{rate:,.0f}")
             time.sleep(0.25)

@@ -88,6 +88,7 @@ def specimen_context(rock: Rock, packing: Packing, relax: Relax, material, therm
         "inset": 0.5 * d_max * 0.5 + 0.05 * rock.min_diameter,
         "create_overlap": 0.5 * d_max,
         "skin": 0.15 * d_max,
+        "comm_cutoff": 2.5 * d_max,
         "max_bonds_per_disk": 12,
         "max_special_per_disk": 60,
         "thermo_every": thermo_every,

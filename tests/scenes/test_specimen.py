@@ -81,3 +81,23 @@ def test_two_ranks_give_the_same_specimen(small_specimen, tmp_path):
     assert m2["bonds_installed"] == m2["touching_pairs_at_bonding"]
     log = (two.path / "log.lammps").read_text()
     assert "2 by 1 by 1 MPI processor grid" in log or "1 by 2 by 1 MPI processor grid" in log
+
+
+def test_rotational_bond_model_makes_a_specimen(tmp_path):
+    """The bond model is the material's choice: carthage uses bpm/rotational."""
+    run = execute("specimen", SMALL + ["material=carthage"], RunOptions(runs_dir=tmp_path, cache_dir=tmp_path))
+    m = run.metrics
+    deck = (run.path / "in.lammps").read_text()
+    assert "bond_style      bpm/rotational" in deck and "bpm/spring" not in deck
+    assert m["bonds_installed"] == m["touching_pairs_at_bonding"] == m["bonds_after_relax"]
+    assert "Communication cutoff" not in (run.path / "log.lammps").read_text()
+
+
+def test_missing_styles_are_named():
+    from dempipe.engine import missing_styles, open_lammps
+
+    lmp = open_lammps()
+    try:
+        assert missing_styles(lmp, [("pair", "granular"), ("pair", "flatjoint/none")]) == ["pair flatjoint/none"]
+    finally:
+        lmp.close()
