@@ -104,7 +104,11 @@ class Resolved:
 
 def resolve(ref: str, overrides=(), templates: Optional[Path] = None) -> Resolved:
     """Validate, resolve the material and render: every input error surfaces here."""
-    sc = scenario_mod.load(ref, list(overrides))
+    return resolve_model(scenario_mod.load(ref, list(overrides)), templates)
+
+
+def resolve_model(sc, templates: Optional[Path] = None) -> Resolved:
+    """Resolve an already validated scenario model (a scene asking for another scene's run)."""
     scene = SCENES[sc.scene]
     material = load_material(sc.material)
     tdir = templates if templates is not None else (Path(sc.run.templates) if sc.run.templates else None)
@@ -141,7 +145,10 @@ def execute(ref: str, overrides=(), options: RunOptions = RunOptions()) -> Run:
     """Run a scenario into its run folder (or reuse a done one); raise on failure."""
     if options.ranks < 1:
         raise InputError(f"--np {options.ranks}: the number of MPI ranks must be at least 1")
-    res = resolve(ref, overrides, options.templates)
+    return execute_resolved(resolve(ref, overrides, options.templates), options)
+
+
+def execute_resolved(res: Resolved, options: RunOptions) -> Run:
     run_dir = Path(options.runs_dir) / res.name
     run = Run(run_dir)
     status = read_status(run_dir)

@@ -45,8 +45,9 @@ class Scene:
 
 def _registry() -> dict[str, Scene]:
     from .specimen import SpecimenScene
+    from .ucs import UcsScene
 
-    return {s.name: s for s in (SpecimenScene(),)}
+    return {s.name: s for s in (SpecimenScene(), UcsScene())}
 
 
 SCENES: dict[str, Scene] = _registry()
