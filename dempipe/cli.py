@@ -73,6 +73,8 @@ def render(scenario: str = typer.Argument(..., help="built-in scenario name or a
     except InputError as exc:
         _fail(exc)
     write_inputs(out, res)
+    for name, why in res.prepared.extra.get("needs", {}).items():
+        typer.echo(f"note: the deck reads {name} from its folder: {why}", err=True)
     for name in res.prepared.decks:
         typer.echo(str(out / name))
 

@@ -120,3 +120,10 @@ def test_rendered_deck_runs_on_the_bare_lmp(tmp_path):
                          cwd=tmp_path, capture_output=True, text=True)
     assert run.returncode == 0, run.stdout[-2000:]
     assert (tmp_path / "specimen.restart").exists() and (tmp_path / "specimen_stats.json").exists()
+
+
+def test_render_says_what_a_lab_deck_needs(tmp_path):
+    res = dempipe("render", "ucs", "--out", str(tmp_path))
+    assert res.returncode == 0
+    assert "specimen.restart" in res.stderr
+    assert "read_restart    specimen.restart" in (tmp_path / "in.lammps").read_text()

@@ -88,7 +88,9 @@ class UcsScene(Scene):
         }
         styles = spec.styles + [("fix", "wall/gran/region"), ("fix", "print")]
         return Prepared(decks={"in.lammps": render("ucs.lammps.j2", ctx, templates)}, styles=styles,
-                        extra={"context": ctx})
+                        extra={"context": ctx, "needs": {
+                            "specimen.restart": "the specimen: `dempipe run specimen` with this scenario's "
+                            "rock/packing/relax/material prints its folder; copy specimen.restart from it"}})
 
     def execute(self, run_dir: Path, sc, material, prepared: Prepared, options: RunOptions) -> dict:
         t0 = time.time()
