@@ -47,3 +47,14 @@ def derive_timestep(safety: float, min_mass: float, stiffnesses: dict[str, float
         dt = min(dt, dt_rot)
     notes.append(f"used: dt = {safety * dt:.6g} s")
     return TimeStep(safety * dt, tuple(notes))
+
+
+def bonded_rock_timestep(safety: float, density: float, min_diameter: float, contact, bond: dict,
+                         extra: dict[str, float] | None = None) -> TimeStep:
+    """dt of a bonded specimen: the smallest disk against the contact, the bond (translation and
+    bending) and any extra stiffness of the scene (walls, platens)."""
+    r_min = min_diameter / 2
+    m_min = disk_mass(density, r_min)
+    stiff = {"contact kn": contact.kn, "contact kt": contact.kt, "bond": bond["k_max"], **(extra or {})}
+    return derive_timestep(safety, m_min, stiff, min_inertia=0.5 * m_min * r_min ** 2,
+                           rot_stiffnesses={"bond bending": bond["k_rot_max"]})

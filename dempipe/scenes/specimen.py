@@ -23,7 +23,7 @@ from .. import engine
 from ..components.bonds import BOND_MODELS, BondGeometry
 from ..components.packing import Packing, Relax
 from ..components.rock import Rock
-from ..components.timestep import derive_timestep, disk_mass
+from ..components.timestep import bonded_rock_timestep, derive_timestep, disk_mass
 from ..errors import SimulationError
 from ..render import render
 from ..scenario import ScenarioBase
@@ -70,13 +70,7 @@ def specimen_context(rock: Rock, packing: Packing, relax: Relax, material, therm
 
     model = BOND_MODELS[material.bond.model]
     bond = model.coefficients(material.bond, BondGeometry(r_mean, m_mean, material.contact.damping_ratio))
-    r_min = rock.min_diameter / 2
-    m_min = disk_mass(rho, r_min)
-    step = derive_timestep(
-        relax.dt_safety, m_min,
-        {"contact kn": material.contact.kn, "contact kt": material.contact.kt, "bond": bond["k_max"]},
-        min_inertia=0.5 * m_min * r_min ** 2, rot_stiffnesses={"bond bending": bond["k_rot_max"]},
-    )
+    step = bonded_rock_timestep(relax.dt_safety, rho, rock.min_diameter, material.contact, bond)
     d_max = rock.max_diameter
     return {
         "rock": rock,

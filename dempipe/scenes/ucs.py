@@ -12,6 +12,7 @@ import json
 import math
 import shutil
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Optional
 
@@ -21,11 +22,12 @@ from .. import engine
 from ..analysis import lab
 from ..components.base import THICKNESS
 from ..components.platens import Loading
-from ..components.timestep import derive_timestep, disk_mass
+from ..components.timestep import bonded_rock_timestep
 from ..errors import SimulationError
+from ..io.fix_print import read_fix_print
 from ..render import render
 from . import Prepared, RunOptions, Scene
-from .specimen import SpecimenScenario, engine_key, specimen_context
+from .specimen import SpecimenScenario, engine_key
 
 
 class UcsScenario(SpecimenScenario):
@@ -43,9 +45,8 @@ def ensure_specimen(sc, options: RunOptions) -> tuple[Path, dict]:
     """The specimen's restart (generated, or loaded from the cache) and its metrics."""
     from ..runs import execute_resolved, resolve_model
 
-    quiet = RunOptions(ranks=options.ranks, runs_dir=options.runs_dir, force=False, progress=options.progress,
-                       templates=options.templates, cache_dir=options.cache_dir)
-    run = execute_resolved(resolve_model(specimen_of(sc), options.templates), quiet)
+    # --force reruns the test, not the specimen it stands on
+    run = execute_resolved(resolve_model(specimen_of(sc), options.templates), replace(options, force=False))
     return run.path / "specimen.restart", run.metrics
 
 
@@ -60,19 +61,15 @@ class UcsScene(Scene):
         spec = SpecimenScene().prepare(specimen_of(sc), material, templates)
         sctx = spec.extra["context"]
         load = sc.loading
-        kn = material.contact.kn
-        kw = load.wall_stiffness_factor * kn
-        r_min = sc.rock.min_diameter / 2
-        m_min = disk_mass(material.density, r_min)
-        bond = sctx["bond"]
-        step = derive_timestep(load.dt_safety, m_min, {"contact kn": kn, "platen kn": kw, "bond": bond["k_max"]},
-                               min_inertia=0.5 * m_min * r_min ** 2,
-                               rot_stiffnesses={"bond bending": bond["k_rot_max"]})
+        kw = load.wall_stiffness_factor * material.contact.kn
+        step = bonded_rock_timestep(load.dt_safety, material.density, sc.rock.min_diameter, material.contact,
+                                    sctx["bond"], extra={"platen kn": kw})
         h = sc.rock.height
-        ramp_time = load.ramp_strain * h / (2 * load.platen_speed) * 2  # ramp over ramp_strain of travel
+        # both platens move: axial strain rate 2 v / h; the ramp (mean speed v/2) covers ramp_strain
+        ramp_time = load.ramp_strain * h / load.platen_speed
         strain_per_step = 2 * load.platen_speed * step.dt / h
         sample_every = max(1, round(load.sample_strain / strain_per_step))
-        chunk_steps = max(sample_every, 10 * sample_every)
+        chunk_steps = 10 * sample_every
         total_steps = (load.strain_limit / strain_per_step) + ramp_time / step.dt
         ctx = {
             "rock": sc.rock, "material": material, "thickness": THICKNESS,
@@ -99,24 +96,16 @@ class UcsScene(Scene):
         done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
                                progress=options.progress, label="ucs")
         end = json.loads((run_dir / "ucs_end.json").read_text())
-        series = read_series(run_dir / "ucs_series.txt")
+        series = read_fix_print(run_dir / "ucs_series.txt")
         if len(series) < 5:
             raise SimulationError(f"ucs: only {len(series)} samples in ucs_series.txt")
         metrics = ucs_metrics(series)
         metrics.update({
-            "peak_stress_deck": end["peak_stress"], "bonds_broken": end["bonds_broken"],
+            "bonds_broken": end["bonds_broken"],
             "bonds_initial": end["bonds_initial"], "steps": end["steps"], "ranks": done["ranks"],
             "wall_time_s": time.time() - t0, "specimen_disks": spec_metrics["disks"],
         })
         return metrics
-
-
-def read_series(path: Path) -> pd.DataFrame:
-    """A `fix print` file with a '# title' header into a DataFrame."""
-    lines = Path(path).read_text().splitlines()
-    names = lines[0].lstrip("#").split()
-    rows = [list(map(float, l.split())) for l in lines[1:] if l.strip() and not l.startswith("#")]
-    return pd.DataFrame(rows, columns=names)
 
 
 def ucs_metrics(series: pd.DataFrame) -> dict:

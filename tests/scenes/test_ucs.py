@@ -6,7 +6,7 @@ import pytest
 
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
-from dempipe.scenes.ucs import read_series
+from dempipe.io.fix_print import read_fix_print
 
 pytestmark = pytest.mark.engine
 
@@ -14,7 +14,7 @@ pytestmark = pytest.mark.engine
 def test_ucs_gives_a_peak_and_moduli(tmp_path, cache_dir):
     run = execute("ucs", [], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
     m = run.metrics
-    series = read_series(run.path / "ucs_series.txt")
+    series = read_fix_print(run.path / "ucs_series.txt")
     assert m["ucs"] == pytest.approx(series["axial_stress"].max())
     assert 1e6 < m["ucs"] < 1e9
     assert 1e9 < m["young_fit"] < 2e11 and 1e9 < m["young_half_peak"] < 2e11
