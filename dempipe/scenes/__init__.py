@@ -45,9 +45,10 @@ class Scene:
 
 def _registry() -> dict[str, Scene]:
     from .specimen import SpecimenScene
+    from .cutting import CuttingScene
     from .ucs import UcsScene
 
-    return {s.name: s for s in (SpecimenScene(), UcsScene())}
+    return {s.name: s for s in (SpecimenScene(), UcsScene(), CuttingScene())}
 
 
 SCENES: dict[str, Scene] = _registry()

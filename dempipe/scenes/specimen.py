@@ -78,6 +78,7 @@ def specimen_context(rock: Rock, packing: Packing, relax: Relax, material, therm
         "classes": classes,
         "class_pairs": [(a["type"], b["type"]) for i, a in enumerate(classes) for b in classes[i:]],
         "n_disks": sum(counts),
+        "tool_type": classes[-1]["type"] + 1,
         "pad": d_max,
         "inset": 0.5 * d_max * 0.5 + 0.05 * rock.min_diameter,
         "create_overlap": 0.5 * d_max,

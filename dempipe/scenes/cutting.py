@@ -1,0 +1,184 @@
+"""The single-cutter cutting scene (seed chapters 4 and 5): a PDC cutter dragged across bonded
+rock in a container, in force mode (constant WOB, depth of cut the response) or depth mode
+(prescribed depth, vertical force the response). Metrics by `dempipe.analysis.drilling` over
+the study region: mean DOC, MSE (Eq. 4.1, and with the total force), ROP (Appendix C), MRR.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import time
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from .. import engine
+from ..analysis import drilling
+from ..components.base import Strict
+from ..components.cleaning import Cleaning
+from ..components.container import Container, DampingLayer
+from ..components.cutter import Cutter
+from ..components.timestep import bonded_rock_timestep
+from ..errors import SimulationError
+from ..io.fix_print import read_fix_print
+from ..render import render
+from . import Prepared, RunOptions, Scene
+from .specimen import SpecimenScenario, SpecimenScene, engine_key
+from .ucs import ensure_specimen, specimen_of
+
+
+class Study(Strict):
+    """The study region (seed 4.2.3) and how the settling of the depth of cut is detected."""
+
+    margin: float = Field(0.03, ge=0, le=1, description="study region ends this far before the right wall, m")
+    settle_window: float = Field(0.005, gt=0, le=1, description="running-mean window for the DOC, m")
+    settle_tolerance: float = Field(0.1, gt=0, lt=1, description="DOC within this fraction of its later mean, -")
+    settle_hold: float = Field(0.02, gt=0, le=1, description="and staying there this far, m")
+
+
+class Output(Strict):
+    series_interval: float = Field(2e-6, gt=0, le=1, description="time between series samples, s")
+    dump_interval: float = Field(1e-3, gt=0, le=10, description="time between particle dumps, s")
+    stop_before_wall: float = Field(0.005, ge=0, le=1, description="the cut ends this far before the right wall, m")
+    density_scale: float = Field(
+        1.0, ge=1, le=1e6, description="rock density multiplier, -: a speed knob (dt ~ sqrt), changes inertia"
+    )
+    dt_safety: float = Field(0.15, gt=0, le=1, description="time step / sqrt(m_min / k_max), -")
+    ke_limit_factor: float = Field(
+        100.0, gt=0, description="fail when the rock's kinetic energy exceeds this x the cutter's, -"
+    )
+
+
+class CuttingScenario(SpecimenScenario):
+    scene: str = "cutting"
+    cutter: Cutter = Cutter()
+    container: Container = Container()
+    damping_layer: DampingLayer = DampingLayer()
+    cleaning: Cleaning = Cleaning()
+    study: Study = Study()
+    output: Output = Output()
+
+    @model_validator(mode="after")
+    def _fits(self):
+        w = self.rock.width
+        if self.cutter.length >= w:
+            raise ValueError(f"cutter.length = {self.cutter.length} m: the cutter is longer than the specimen ({w} m)")
+        layer = self.damping_layer.thickness if self.damping_layer.enabled else 0.0
+        if self.damping_layer.enabled and 2 * layer >= min(w, self.rock.height):
+            raise ValueError(f"damping_layer.thickness = {layer} m leaves no rock inside the layer")
+        x0 = start_x(self)
+        x_end = w - self.study.margin
+        if x_end <= x0:
+            raise ValueError(
+                f"study region is empty: it ends at {x_end:.4g} m (rock.width - study.margin) but the cut "
+                f"starts at {x0:.4g} m; widen the rock or reduce study.margin"
+            )
+        if w - self.output.stop_before_wall <= x0:
+            raise ValueError("output.stop_before_wall: the cut would end before it starts")
+        return self
+
+
+def start_x(sc) -> float:
+    """x of the cutting edge at the start: in depth mode just outside the rock's left side (it cuts
+    its way in at depth); in force mode on the surface just past the damping layer."""
+    if sc.cutter.start_x is not None:
+        return sc.cutter.start_x
+    d = cutter_disk_diameter(sc)
+    if sc.cutter.control == "depth" or sc.cutter.start_depth > 0:
+        return -d
+    layer = sc.damping_layer.thickness if sc.damping_layer.enabled else 0.0
+    return layer + sc.cutter.reach_back() + sc.rock.max_diameter
+
+
+def cutter_disk_diameter(sc) -> float:
+    return sc.cutter.particle_diameter or 0.5 * sc.rock.min_diameter
+
+
+class CuttingScene(Scene):
+    name = "cutting"
+    scenario_model = CuttingScenario
+    summary = "a PDC cutter dragged across bonded rock (seed chapters 4, 5)"
+
+    def prepare(self, sc, material, templates: Optional[Path]) -> Prepared:
+        spec = SpecimenScene().prepare(specimen_of(sc), material, templates)
+        sctx = spec.extra["context"]
+        cut, rock, out = sc.cutter, sc.rock, sc.output
+        kn = material.contact.kn
+        kc = cut.contact_stiffness_factor * kn
+        kw = sc.container.wall_stiffness_factor * kn
+        rho = material.density * out.density_scale
+        step = bonded_rock_timestep(out.dt_safety, rho, rock.min_diameter, material.contact, sctx["bond"],
+                                    extra={"wall kn": kw, "cutter kn": kc})
+        d_cut = cutter_disk_diameter(sc)
+        x0 = start_x(sc)
+        y0 = rock.height - (cut.depth if cut.control == "depth" else cut.start_depth)
+        points = cut.profile(x0, y0, spacing=d_cut / 2)
+        cx = float(np.mean([p[0] for p in points]))
+        cy = float(np.mean([p[1] for p in points]))
+        x_stop = rock.width - out.stop_before_wall
+        steps = int(math.ceil((x_stop - x0) / cut.vx / step.dt))
+        series_every = max(1, round(out.series_interval / step.dt))
+        layer = sc.damping_layer
+        ctx = {
+            "rock": rock, "material": material, "contact": sctx["contact"], "skin": sctx["skin"],
+            "comm_cutoff": sctx["comm_cutoff"], "dt": step.dt, "timestep_notes": list(step.notes),
+            "thermo_every": sc.run.thermo_every, "specimen_key": engine_key(spec.decks["in.lammps"]),
+            "density_scale": out.density_scale, "rock_density": rho,
+            "box": {"xlo": min(-sctx["pad"], x0 - cut.reach_back() - 2 * d_cut), "xhi": rock.width + sctx["pad"],
+                    "ylo": -sctx["pad"], "yhi": rock.height + cut.height() + 2 * d_cut + sctx["pad"]},
+            "cutter": {
+                "type": sctx["tool_type"], "control": cut.control, "wob": cut.wob, "depth": cut.depth,
+                "vx": cut.vx, "mass": cut.mass, "points": points, "diameter": d_cut,
+                "disk_mass": cut.mass / len(points), "force_per_disk": -cut.wob / len(points),
+                "kn": kc, "kt": kc / material.contact.stiffness_ratio, "friction": cut.friction,
+                "edge_offset_x": x0 - cx, "edge_offset_y": y0 - cy,
+            },
+            "container": {"kn": kw, "restitution": material.contact.restitution,
+                          "local_damping": sc.container.local_damping},
+            "layer": {"enabled": layer.enabled, "thickness": layer.thickness,
+                      "density": rho * layer.density_factor, "damping": layer.damping},
+            "cleaning": {"enabled": sc.cleaning.enabled, "max_bonds": sc.cleaning.max_bonds,
+                         "every": sc.cleaning.every_steps,
+                         "x_lo": x0 - cut.reach_back() - d_cut, "x_hi": x0 + sc.cleaning.ahead,
+                         "y_lo": rock.height + sc.cleaning.height},
+            "steps": steps, "series_every": series_every,
+            "dump_every": max(1, round(out.dump_interval / step.dt)),
+            "ke_limit": out.ke_limit_factor * 0.5 * cut.mass * cut.vx ** 2,
+        }
+        styles = spec.styles + [("fix", "rigid"), ("fix", "addforce"), ("fix", "move"), ("fix", "halt"),
+                                ("fix", "print"), ("command", "change_box"), ("command", "delete_atoms")]
+        return Prepared(decks={"in.lammps": render("cutting.lammps.j2", ctx, templates)}, styles=styles,
+                        extra={"context": ctx, "needs": {
+                            "specimen.restart": "the specimen: `dempipe run specimen` with this scenario's "
+                            "rock/packing/relax/material prints its folder; copy specimen.restart from it"}})
+
+    def execute(self, run_dir: Path, sc, material, prepared: Prepared, options: RunOptions) -> dict:
+        t0 = time.time()
+        restart, spec_metrics = ensure_specimen(sc, options)
+        shutil.copy2(restart, run_dir / "specimen.restart")
+        done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
+                               progress=options.progress, label="cutting")
+        start = json.loads((run_dir / "cutting_start.json").read_text())
+        end = json.loads((run_dir / "cutting_end.json").read_text())
+        series = read_fix_print(run_dir / "cutting_series.txt")
+        if len(series) < 10 or not np.isfinite(series.to_numpy()).all():
+            raise SimulationError("cutting: the series is too short or holds NaN/inf (see cutting_series.txt)")
+        st = sc.study
+        try:
+            metrics = drilling.drilling_metrics(series, start["surface_y"], sc.rock.width, st.margin,
+                                                window=st.settle_window, rel_tol=st.settle_tolerance,
+                                                hold=st.settle_hold)
+        except ValueError as exc:
+            raise SimulationError(f"cutting: no drilling metrics: {exc}") from None
+        metrics.update({
+            "surface_y_m": start["surface_y"], "steps": end["steps"], "disks_left": end["atoms"],
+            "removed_area_total_m2": float(series["removed_area"].iloc[-1]),
+            "bonds_lost": int(series["bonds_lost"].iloc[-1]), "ranks": done["ranks"],
+            "wall_time_s": time.time() - t0, "specimen_disks": spec_metrics["disks"],
+            "max_vx_error": float(np.max(np.abs(series["vx"] / sc.cutter.vx - 1.0))),
+        })
+        return metrics

@@ -1,0 +1,108 @@
+"""The cutting scene on the real engine, at a small size (25 mm x 6 mm, 0.6 mm disks, ~270)."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from dempipe.errors import InputError, SimulationError
+from dempipe.io.dump import read_dump
+from dempipe.io.fix_print import read_fix_print
+from dempipe.runs import execute, resolve
+from dempipe.scenes import RunOptions
+
+SMALL_CUT = [
+    "rock.width=0.025", "rock.height=0.006", "rock.min_diameter=6e-4",
+    "cutter.length=0.004", "cutter.mass=2000.0", "damping_layer.thickness=0.002",
+    "study.margin=0.004", "study.settle_window=0.002", "study.settle_hold=0.003", "study.settle_tolerance=0.5",
+    "output.density_scale=100.0", "output.series_interval=1e-5", "output.dump_interval=2e-3",
+]
+
+
+def cut(tmp_path, cache_dir, *extra):
+    return execute("cutting-demo", SMALL_CUT + list(extra), RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
+
+
+def tail_mean(series, column, start=0.5):
+    part = series[series["time"] >= start * series["time"].iloc[-1]]
+    return float(part[column].mean())
+
+
+@pytest.mark.parametrize("override,field", [
+    ("cutter.back_rake_deg=0", "cutter.back_rake_deg"),
+    ("cutter.back_rake_deg=90", "cutter.back_rake_deg"),
+    ("cutter.length=0.03", "longer than the specimen"),
+    ("cutter.wob=-1", "cutter.wob"),
+    ("cutter.mass=-5", "cutter.mass"),
+    ("study.margin=0.03", "study region is empty"),
+])
+def test_bad_cutting_input_is_refused_before_anything_runs(tmp_path, override, field):
+    with pytest.raises(InputError, match=field.replace(".", r"\.")):
+        execute("cutting-demo", SMALL_CUT + [override], RunOptions(runs_dir=tmp_path / "runs"))
+    assert not (tmp_path / "runs").exists()
+
+
+def test_deck_holds_only_what_the_scene_uses():
+    on = resolve("cutting-demo", SMALL_CUT).prepared.decks["in.lammps"]
+    off = resolve("cutting-demo", SMALL_CUT + ["cleaning.enabled=false", "damping_layer.enabled=false",
+                                               "cutter.control=depth"]).prepared.decks["in.lammps"]
+    assert "delete_atoms" in on and "damp_layer" in on and "addforce" in on
+    assert "delete_atoms" not in off and "damp_layer" not in off and "addforce" not in off
+    assert "fix             path cutter move linear" in off
+
+
+@pytest.mark.engine
+def test_cutter_keeps_vx_does_not_rotate_and_sinks_in_free_flight(tmp_path, cache_dir):
+    # start 4 mm left of the rock at surface height: free flight under the WOB first
+    run = cut(tmp_path, cache_dir, "cutter.start_x=-0.004", "cutter.wob=6e4")
+    s = read_fix_print(run.path / "cutting_series.txt")
+    assert np.max(np.abs(s["vx"] - 1.0)) < 0.01
+    free = s[(s["x"] < -0.001) & (s["time"] > 0)]
+    a = 6e4 / 2000.0
+    assert len(free) > 10
+    assert np.allclose(free["vy"], -a * free["time"], rtol=0.01, atol=1e-6)
+    assert (free[["fx", "fy"]].abs().to_numpy() < 1e-9).all()
+    # never through the walls: the edge stays above the bottom and left of the right wall
+    assert s["y"].min() > 0 and s["x"].max() < 0.025
+    # no rotation: the cutter's disks keep their shape (first and last dump)
+    frames = read_dump(run.path / "dump.cutting.lammpstrj")
+    tool = frames[0][1]["type"].max()
+    first, last = (f[f["type"] == tool][["x", "y"]].to_numpy() for _, f in (frames[0], frames[-1]))
+    assert np.allclose(last - last.mean(axis=0), first - first.mean(axis=0), atol=1e-8)
+    rock = frames[-1][1][frames[-1][1]["type"] != tool]
+    assert rock["x"].min() > -1e-4 and rock["x"].max() < 0.025 + 1e-4 and rock["y"].min() > -1e-4
+
+
+@pytest.mark.engine
+def test_depth_of_cut_grows_with_wob(tmp_path, cache_dir):
+    docs = []
+    for wob in (1e4, 4e4, 1.6e5):
+        run = cut(tmp_path / f"w{wob:g}", cache_dir, f"cutter.wob={wob}")
+        s = read_fix_print(run.path / "cutting_series.txt")
+        surface = json.loads((run.path / "cutting_start.json").read_text())["surface_y"]
+        docs.append(surface - tail_mean(s, "y"))
+    assert docs[0] < docs[1] < docs[2], docs
+
+
+@pytest.mark.engine
+def test_depth_mode_force_grows_with_depth(tmp_path, cache_dir):
+    fy = []
+    for depth in (3e-4, 1.2e-3):
+        run = cut(tmp_path / f"d{depth:g}", cache_dir, "cutter.control=depth", f"cutter.depth={depth}")
+        s = read_fix_print(run.path / "cutting_series.txt")
+        assert np.allclose(s["vx"], 1.0) and np.ptp(s["y"]) < 1e-12  # the prescribed path
+        fy.append(tail_mean(s, "fy", 0.3))
+        m = run.metrics
+        assert math.isfinite(m["mse_x_Pa"]) and m["mse_x_Pa"] > 0
+    assert fy[0] < fy[1], fy
+
+
+@pytest.mark.engine
+def test_a_blow_up_fails_with_its_reason(tmp_path, cache_dir):
+    with pytest.raises(SimulationError, match="halt"):
+        cut(tmp_path, cache_dir, "output.ke_limit_factor=1e-12")
+    (folder,) = [p for p in tmp_path.iterdir() if p.name.startswith("cutting-")]
+    status = json.loads((folder / "status.json").read_text())
+    assert status["state"] == "failed" and "halt" in status["reason"]
+    assert not (folder / "metrics.json").exists()
