@@ -171,7 +171,8 @@ def rop_appendix_c(x, y, time, surface_y: float) -> float:
     3. Divided by the simulation time t_end - t_start (s): ROP (m/s).
     """
     x, y, time = (np.asarray(v, dtype=float) for v in (x, y, time))
-    area = abs(integrate.trapezoid(surface_y - y, x))
+    # signed, so a cutter riding above the surface reads negative, never as a cut
+    area = integrate.trapezoid(surface_y - y, x) * np.sign(x[-1] - x[0])
     distance = abs(x[-1] - x[0])
     duration = time[-1] - time[0]
     if distance <= 0 or duration <= 0:
@@ -219,7 +220,7 @@ def drilling_metrics(
     t, x, y = (reg[c].to_numpy(dtype=float) for c in ("time", "x", "y"))
     fx, fy = reg["fx"].to_numpy(dtype=float), reg["fy"].to_numpy(dtype=float)
     doc = surface_y - y
-    area = abs(float(integrate.trapezoid(doc, x)))
+    area = float(integrate.trapezoid(doc, x)) * float(np.sign(x[-1] - x[0]))  # signed: above the surface < 0
     distance = abs(x[-1] - x[0])
     rop = rop_appendix_c(x, y, t, surface_y)
     return {

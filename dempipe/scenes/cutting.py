@@ -174,6 +174,7 @@ class CuttingScene(Scene):
                                                 hold=st.settle_hold)
         except ValueError as exc:
             raise SimulationError(f"cutting: no drilling metrics: {exc}") from None
+        check_cut(metrics)
         metrics.update({
             "surface_y_m": start["surface_y"], "steps": end["steps"], "disks_left": end["atoms"],
             "removed_area_total_m2": float(series["removed_area"].iloc[-1]),
@@ -182,3 +183,15 @@ class CuttingScene(Scene):
             "max_vx_error": float(np.max(np.abs(series["vx"] / sc.cutter.vx - 1.0))),
         })
         return metrics
+
+
+def check_cut(m: dict) -> None:
+    """A finished cut must have cut: the edge below the surface and in contact with the rock over
+    the study region; otherwise (the cutter thrown off, or the rock shattered ahead of it) the
+    metrics would be garbage, so the run fails and says why."""
+    if not m["mean_doc_m"] > 0:
+        raise SimulationError(f"cutting: the cutter rode above the surface in the study region "
+                              f"(mean depth of cut {m['mean_doc_m']:.3g} m): no cut to measure")
+    if not m["mean_fx_N_per_m"] < 0:
+        raise SimulationError(f"cutting: no horizontal cutting force in the study region "
+                              f"(mean fx {m['mean_fx_N_per_m']:.3g} N/m): the cutter did not cut")

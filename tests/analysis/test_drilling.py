@@ -142,3 +142,9 @@ def test_drilling_metrics_transient_uses_settled_region_only():
     assert m["mse_x_Pa"] == pytest.approx(2.0e5 / doc[1:].mean(), rel=1e-12)
     assert m["mse_x_Pa"] < 2.0e5 / (0.9 * 0.008)  # the start-up transient (DOC -> 0) is excluded
     assert set(m) >= {"x_start_m", "x_end_m", "mse_x_Pa", "mse_total_Pa", "rop_m_per_s", "mrr_m2_per_s"}
+
+
+def test_a_cutter_above_the_surface_reads_negative_depth():
+    x = np.linspace(0, 0.04, 50)
+    y = np.full_like(x, 0.011)  # 1 mm above a surface at 10 mm
+    assert drilling.rop_appendix_c(x, y, x / 1.0, 0.010) < 0

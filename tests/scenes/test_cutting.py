@@ -106,3 +106,13 @@ def test_a_blow_up_fails_with_its_reason(tmp_path, cache_dir):
     status = json.loads((folder / "status.json").read_text())
     assert status["state"] == "failed" and "halt" in status["reason"]
     assert not (folder / "metrics.json").exists()
+
+
+def test_a_cut_that_did_not_cut_is_not_done():
+    from dempipe.scenes.cutting import check_cut
+
+    check_cut({"mean_doc_m": 1e-3, "mean_fx_N_per_m": -1e4})
+    with pytest.raises(SimulationError, match="above the surface"):
+        check_cut({"mean_doc_m": -2e-3, "mean_fx_N_per_m": 0.0})
+    with pytest.raises(SimulationError, match="did not cut"):
+        check_cut({"mean_doc_m": 1e-3, "mean_fx_N_per_m": 0.0})
