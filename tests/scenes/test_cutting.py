@@ -116,3 +116,22 @@ def test_a_cut_that_did_not_cut_is_not_done():
         check_cut({"mean_doc_m": -2e-3, "mean_fx_N_per_m": 0.0})
     with pytest.raises(SimulationError, match="did not cut"):
         check_cut({"mean_doc_m": 1e-3, "mean_fx_N_per_m": 0.0})
+
+
+@pytest.mark.engine
+@pytest.mark.parametrize("max_bonds", [0, 2])
+def test_cleaning_removes_only_inside_its_region_and_only_loose_disks(tmp_path, cache_dir, max_bonds):
+    run = cut(tmp_path, cache_dir, "cutter.control=depth", "cutter.depth=1.2e-3", f"cleaning.max_bonds={max_bonds}",
+              "cleaning.every_steps=200")
+    ctx_y = 0.006 + 5e-4  # rock.height + cleaning.height
+    log = read_fix_print(run.path / "cleaning_log.txt")
+    removed = log[log["removed"] > 0]
+    assert len(removed) > 0 and removed["removed"].sum() > 0
+    assert (removed["max_bonds"] <= max_bonds).all()
+    assert (removed["y_min"] >= ctx_y - 1e-12).all()
+    deck = (run.path / "in.lammps").read_text()
+    lo, hi = (float(v) for v in deck.split("region          clean block ")[1].split()[:2])
+    assert (removed["x_min"] >= lo + removed["region_dx"] - 1e-12).all()
+    assert (removed["x_max"] <= hi + removed["region_dx"] + 1e-12).all()
+    m = run.metrics
+    assert m["removed_area_total_m2"] > 0
