@@ -88,14 +88,16 @@ def study_region(
     surface_y: float,
     right_wall_x: float,
     margin: float = 0.03,
+    x_min: float | None = None,
     **settle_kw,
 ) -> tuple[float, float]:
     """(x_start, x_end) in m of the region analysed (seed 4.2.3).
 
     x_end = right_wall_x - margin (30 mm in the seed, to avoid the edge chip);
     x_start = :func:`settling_start` of the DOC on the data before x_end.
-    ``settle_kw`` goes to :func:`settling_start`.  Raises ValueError when the
-    region is empty.
+    ``settle_kw`` goes to :func:`settling_start`; ``x_min`` (m), if given, is the
+    earliest start (e.g. past the absorbing layer and the cutter's entry).  Raises
+    ValueError when the region is empty.
     """
     x_end = float(right_wall_x) - float(margin)
     x = series["x"].to_numpy(dtype=float)
@@ -109,6 +111,8 @@ def study_region(
         x_start = settling_start(x[before], doc[before], **settle_kw)
     except ValueError as err:
         raise ValueError(f"study region is empty: before x_end = {x_end:.6g} m, {err}") from err
+    if x_min is not None:
+        x_start = max(x_start, float(x_min))
     if x_start >= x_end:
         raise ValueError(f"study region is empty: DOC settles at x = {x_start:.6g} m, not before x_end = {x_end:.6g} m")
     return x_start, x_end
@@ -202,6 +206,7 @@ def drilling_metrics(
     surface_y: float,
     right_wall_x: float,
     margin: float = 0.03,
+    x_min: float | None = None,
     **settle_kw,
 ) -> dict:
     """All cutting metrics over the study region; units are in the key names.
@@ -212,7 +217,7 @@ def drilling_metrics(
     mse_x_Pa (Eq. 4.1), mse_total_Pa (|F|), mse_total_work_Pa (fx dX + fy dY),
     rop_m_per_s, rop_m_per_h (Appendix C), mrr_m2_per_s.
     """
-    x_start, x_end = study_region(series, surface_y, right_wall_x, margin, **settle_kw)
+    x_start, x_end = study_region(series, surface_y, right_wall_x, margin, x_min, **settle_kw)
     x_all = series["x"].to_numpy(dtype=float)
     reg = series[(x_all >= x_start) & (x_all <= x_end)]
     if len(reg) < 2:

@@ -70,7 +70,7 @@ class CuttingScenario(SpecimenScenario):
         layer = self.damping_layer.thickness if self.damping_layer.enabled else 0.0
         if self.damping_layer.enabled and 2 * layer >= min(w, self.rock.height):
             raise ValueError(f"damping_layer.thickness = {layer} m leaves no rock inside the layer")
-        x0 = start_x(self)
+        x0 = max(start_x(self), study_start(self))
         x_end = w - self.study.margin
         if x_end <= x0:
             raise ValueError(
@@ -92,6 +92,13 @@ def start_x(sc) -> float:
         return -d
     layer = sc.damping_layer.thickness if sc.damping_layer.enabled else 0.0
     return layer + sc.cutter.reach_back() + sc.rock.max_diameter
+
+
+def study_start(sc) -> float:
+    """The study region never starts before the cutter's whole profile is past the absorbing
+    layer (or, without one, inside the rock): the entry is a transient, not the cut."""
+    layer = sc.damping_layer.thickness if sc.damping_layer.enabled else 0.0
+    return layer + sc.cutter.reach_back()
 
 
 def cutter_disk_diameter(sc) -> float:
@@ -170,7 +177,7 @@ class CuttingScene(Scene):
         st = sc.study
         try:
             metrics = drilling.drilling_metrics(series, start["surface_y"], sc.rock.width, st.margin,
-                                                window=st.settle_window, rel_tol=st.settle_tolerance,
+                                                x_min=study_start(sc), window=st.settle_window, rel_tol=st.settle_tolerance,
                                                 hold=st.settle_hold)
         except ValueError as exc:
             raise SimulationError(f"cutting: no drilling metrics: {exc}") from None

@@ -148,3 +148,12 @@ def test_a_cutter_above_the_surface_reads_negative_depth():
     x = np.linspace(0, 0.04, 50)
     y = np.full_like(x, 0.011)  # 1 mm above a surface at 10 mm
     assert drilling.rop_appendix_c(x, y, x / 1.0, 0.010) < 0
+
+
+def test_study_region_respects_an_earliest_start():
+    import pandas as pd
+
+    x = np.linspace(0, 0.1, 201)
+    s = pd.DataFrame({"time": x, "x": x, "y": np.full_like(x, 0.009), "fx": -1e4, "fy": 5e3})
+    lo, hi = drilling.study_region(s, 0.01, 0.1, margin=0.03, x_min=0.02)
+    assert lo == 0.02 and hi == pytest.approx(0.07)
