@@ -14,7 +14,8 @@ from dempipe.scenes import RunOptions
 
 SMALL_CUT = [
     "rock.width=0.025", "rock.height=0.006", "rock.min_diameter=6e-4",
-    "cutter.length=0.004", "cutter.mass=2000.0", "damping_layer.thickness=0.002",
+    "cutter.length=0.004", "cutter.mass=2000.0", "cutter.wob=4e4", "cutter.start_depth=0.0",
+    "cutter.wear_flat=5e-4", "damping_layer.thickness=0.002",
     "study.margin=0.004", "study.settle_window=0.002", "study.settle_hold=0.003", "study.settle_tolerance=0.5",
     "output.density_scale=100.0", "output.series_interval=1e-5", "output.dump_interval=2e-3",
 ]
