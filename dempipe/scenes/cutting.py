@@ -22,6 +22,7 @@ from ..components.base import Strict
 from ..components.cleaning import Cleaning
 from ..components.container import Container, DampingLayer
 from ..components.cutter import Cutter
+from ..components.surface_pressure import SurfacePressure
 from ..components.timestep import bonded_rock_timestep
 from ..errors import SimulationError
 from ..io.fix_print import read_fix_print
@@ -59,6 +60,7 @@ class CuttingScenario(SpecimenScenario):
     container: Container = Container()
     damping_layer: DampingLayer = DampingLayer()
     cleaning: Cleaning = Cleaning()
+    bottom_hole: SurfacePressure = SurfacePressure()
     study: Study = Study()
     output: Output = Output()
 
@@ -130,6 +132,8 @@ class CuttingScene(Scene):
         steps = int(math.ceil((x_stop - x0) / cut.vx / step.dt))
         series_every = max(1, round(out.series_interval / step.dt))
         layer = sc.damping_layer
+        n_cols, col_width = SurfacePressure.tiling(rock.width, rock.max_diameter)
+        n_rows, row_height = SurfacePressure.tiling(rock.height, rock.max_diameter)
         ctx = {
             "rock": rock, "material": material, "contact": sctx["contact"], "skin": sctx["skin"],
             "comm_cutoff": sctx["comm_cutoff"], "dt": step.dt, "timestep_notes": list(step.notes),
@@ -152,10 +156,14 @@ class CuttingScene(Scene):
                          "every": sc.cleaning.every_steps,
                          "x_lo": x0 - cut.reach_back() - d_cut, "x_hi": x0 + sc.cleaning.ahead,
                          "y_lo": rock.height + sc.cleaning.height},
+            "bhp": {"pressure": sc.bottom_hole.pressure, "right_side": sc.bottom_hole.right_side,
+                    "col_width": col_width, "row_height": row_height},
             "steps": steps, "series_every": series_every,
             "dump_every": max(1, round(out.dump_interval / step.dt)),
             "ke_limit": out.ke_limit_factor * 0.5 * cut.mass * cut.vx ** 2,
         }
+        if sc.bottom_hole.pressure > 0:
+            spec.styles += [("compute", "chunk/atom"), ("compute", "reduce/chunk"), ("compute", "chunk/spread/atom")]
         styles = spec.styles + [("fix", "rigid"), ("fix", "addforce"), ("fix", "move"), ("fix", "halt"),
                                 ("fix", "print"), ("command", "change_box"), ("command", "delete_atoms")]
         return Prepared(decks={"in.lammps": render("cutting.lammps.j2", ctx, templates)}, styles=styles,

@@ -136,3 +136,13 @@ def test_cleaning_removes_only_inside_its_region_and_only_loose_disks(tmp_path, 
     assert (removed["x_max"] <= hi + removed["region_dx"] + 1e-12).all()
     m = run.metrics
     assert m["removed_area_total_m2"] > 0
+
+
+@pytest.mark.engine
+def test_bottom_hole_pressure_adds_up_to_pressure_times_exposed_length(tmp_path, cache_dir):
+    p = 2e6
+    run = cut(tmp_path, cache_dir, "cutter.control=depth", "cutter.depth=1e-3", f"bottom_hole.pressure={p}")
+    s = read_fix_print(run.path / "cutting_series.txt")
+    assert abs(-s["pressure_load_y"].mean() - p * 0.025) <= 0.05 * p * 0.025  # top: the width
+    assert abs(-s["pressure_load_x"].mean() - p * 0.006) <= 0.05 * p * 0.006  # right side: the height
+    assert "bhp" not in resolve("cutting-demo", SMALL_CUT).prepared.decks["in.lammps"]  # 0 = off
