@@ -28,3 +28,24 @@ def contact_counts(n: int, pairs: np.ndarray) -> np.ndarray:
 def porosity_2d(radius: np.ndarray, width: float, height: float) -> float:
     """1 - (disk area) / (box area)."""
     return 1.0 - float(np.sum(np.pi * radius ** 2)) / (width * height)
+
+
+def layer_spans(x: np.ndarray, radius: np.ndarray, pairs: np.ndarray, left: float, right: float,
+                reach: float) -> bool:
+    """Whether some connected set of disks (connected through `pairs`, index pairs into x) reaches
+    from `left` to `right`: its leftmost edge within `reach` of left, its rightmost within
+    `reach` of right. The grip continuity check of the tension test (seed 6.4.6)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n = len(x)
+    if n == 0:
+        return False
+    pairs = np.asarray(pairs, dtype=int).reshape(-1, 2)
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    lo = np.full(label.max() + 1, np.inf)
+    hi = np.full(label.max() + 1, -np.inf)
+    np.minimum.at(lo, label, x - radius)
+    np.maximum.at(hi, label, x + radius)
+    return bool(np.any((lo <= left + reach) & (hi >= right - reach)))

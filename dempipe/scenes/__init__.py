@@ -44,11 +44,13 @@ class Scene:
 
 
 def _registry() -> dict[str, Scene]:
+    from .ccs import CcsScene
     from .specimen import SpecimenScene
     from .cutting import CuttingScene
+    from .tension import TensionScene
     from .ucs import UcsScene
 
-    return {s.name: s for s in (SpecimenScene(), UcsScene(), CuttingScene())}
+    return {s.name: s for s in (SpecimenScene(), UcsScene(), CuttingScene(), TensionScene(), CcsScene())}
 
 
 SCENES: dict[str, Scene] = _registry()

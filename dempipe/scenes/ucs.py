@@ -1,16 +1,23 @@
 """The unconfined compression test (seed 3.4.1.3): a cached specimen between two platens.
 
 Stress from the platens' forces over the specimen's initial width (per metre of thickness),
-axial strain from the platens' travel, lateral strain from the specimen's extreme disk edges.
-E and nu by Appendix A's half-peak point and by a fit over the automatically found linear part
-(`dempipe.analysis.lab`).
+axial strain from the platens' travel, lateral strain from the mean x of the disks in a layer
+one max diameter thick at each side (chosen at the start). E and nu by Appendix A's half-peak
+point and by a fit over the automatically found linear part (`dempipe.analysis.lab`); bond
+breaks split into tensile and shear where the bond model allows (`dempipe.analysis.breaks`).
+`loading.seat_stress` > 0 seats the platens first (seed 3.4.1.3), strains counted from there.
+
+Quasi-static (seed 3.4.1.2), measured on the 10 mm x 20 mm medium specimen: 0.05 m/s per platen
+gave a UCS 16 % above 0.025 m/s, and 0.0125 m/s gave 0.03 % below it; 0.025 m/s is the default.
 """
 
 from __future__ import annotations
 
+import gzip
 import json
 import math
 import shutil
+import sys
 import time
 from dataclasses import replace
 from pathlib import Path
@@ -20,14 +27,20 @@ import pandas as pd
 
 from .. import engine
 from ..analysis import lab
+from ..analysis.breaks import break_counts, find_breaks
 from ..components.base import THICKNESS
+from ..components.break_record import break_record_context
 from ..components.platens import Loading
 from ..components.timestep import bonded_rock_timestep
 from ..errors import SimulationError
+from ..io.dump import read_dump
 from ..io.fix_print import read_fix_print
 from ..render import render
 from . import Prepared, RunOptions, Scene
 from .specimen import SpecimenScenario, engine_key
+
+NEEDS = {"specimen.restart": "the specimen: `dempipe run specimen` with this scenario's "
+         "rock/packing/relax/material prints its folder; copy specimen.restart from it"}
 
 
 class UcsScenario(SpecimenScenario):
@@ -50,44 +63,79 @@ def ensure_specimen(sc, options: RunOptions) -> tuple[Path, dict]:
     return run.path / "specimen.restart", run.metrics
 
 
+def lab_context(sc, material, templates, load, extra_stiffness: dict, gauge_length: float,
+                speed: float) -> tuple[dict, Prepared]:
+    """What every lab deck on the cached specimen needs: its key, the contact, dt, the sampling.
+
+    Both ends move at `speed`: strain rate 2 v / gauge_length; the ramp (mean speed v/2) covers
+    load.ramp_strain; series samples every load.sample_strain, the loop checks every 5 samples.
+    """
+    from .specimen import SpecimenScene
+
+    spec = SpecimenScene().prepare(specimen_of(sc), material, templates)
+    sctx = spec.extra["context"]
+    step = bonded_rock_timestep(load.dt_safety, material.density, sc.rock.min_diameter, material.contact,
+                                sctx["bond"], extra=extra_stiffness)
+    ramp_time = load.ramp_strain * gauge_length / speed
+    strain_per_step = 2 * speed * step.dt / gauge_length
+    sample_every = max(1, round(load.sample_strain / strain_per_step))
+    chunk_steps = 5 * sample_every
+    total_steps = (load.strain_limit / strain_per_step) + ramp_time / step.dt
+    ctx = {
+        "rock": sc.rock, "material": material, "thickness": THICKNESS,
+        "contact": sctx["contact"], "skin": sctx["skin"], "comm_cutoff": sctx["comm_cutoff"],
+        "dt": step.dt, "timestep_notes": list(step.notes), "thermo_every": sc.run.thermo_every,
+        "ramp_time": max(ramp_time, step.dt), "ramp_strain": load.ramp_strain,
+        "sample_every": sample_every, "chunk_steps": chunk_steps,
+        "max_chunks": int(math.ceil(total_steps / chunk_steps)) + 1,
+        "specimen_key": engine_key(spec.decks["in.lammps"]),
+        # bond records twice per sample: a cascade loads a bond within a few hundred steps
+        "bond": sctx["bond"], "breaks": break_record_context(material, sctx["bond"], max(1, sample_every // 2)),
+    }
+    return ctx, spec
+
+
+def compression_context(sc, material, templates) -> tuple[dict, list]:
+    """The context of a compression deck (ucs.lammps.j2) and the styles it uses."""
+    load = sc.loading
+    kw = load.wall_stiffness_factor * material.contact.kn
+    ctx, spec = lab_context(sc, material, templates, load, {"platen kn": kw}, sc.rock.height, load.platen_speed)
+    ctx.update({
+        "platens": {"kn": kw, "restitution": material.contact.restitution, "speed": load.platen_speed,
+                    "ramp_time": ctx["ramp_time"], "strain_limit": load.strain_limit, "start_time": 0.0,
+                    "stop_fraction": load.stop_fraction, "local_damping": load.local_damping},
+        "gauge": {"layer": sc.rock.max_diameter}, "servo": load.servo(kw, ctx["dt"]),
+        "series_file": "ucs_series.txt", "end_file": "ucs_end.json",
+    })
+    set_seating(ctx, load, load.seat_stress, None)
+    styles = spec.styles + [("fix", "wall/gran/region"), ("fix", "print"), ("fix", "controller"),
+                            ("compute", "bond/local"), ("compute", "property/local"), ("compute", "property/atom"),
+                            ("dump", "local")]
+    return ctx, styles
+
+
+def set_seating(ctx: dict, load: Loading, axial_stress: float, lateral_stress: Optional[float]) -> None:
+    """Seat the platens at axial_stress (and side walls at lateral_stress) before loading; none
+    when both are zero. The platens then hold until the deck sets load_start (_seating.j2)."""
+    if axial_stress <= 0 and not lateral_stress:
+        ctx["seating"] = None
+        ctx["platens"] = dict(ctx["platens"], start_time=0.0)
+        return
+    target = max(axial_stress, lateral_stress or 0.0)
+    ctx["seating"] = {"axial_stress": axial_stress, "lateral_stress": lateral_stress,
+                      "tolerance": load.seat_tolerance * target, "chunks": load.seat_chunks}
+    ctx["platens"] = dict(ctx["platens"], start_time=1e30)
+
+
 class UcsScene(Scene):
     name = "ucs"
     scenario_model = UcsScenario
     summary = "unconfined compression between platens (seed 3.4.1.3)"
 
     def prepare(self, sc, material, templates: Optional[Path]) -> Prepared:
-        from .specimen import SpecimenScene
-
-        spec = SpecimenScene().prepare(specimen_of(sc), material, templates)
-        sctx = spec.extra["context"]
-        load = sc.loading
-        kw = load.wall_stiffness_factor * material.contact.kn
-        step = bonded_rock_timestep(load.dt_safety, material.density, sc.rock.min_diameter, material.contact,
-                                    sctx["bond"], extra={"platen kn": kw})
-        h = sc.rock.height
-        # both platens move: axial strain rate 2 v / h; the ramp (mean speed v/2) covers ramp_strain
-        ramp_time = load.ramp_strain * h / load.platen_speed
-        strain_per_step = 2 * load.platen_speed * step.dt / h
-        sample_every = max(1, round(load.sample_strain / strain_per_step))
-        chunk_steps = 10 * sample_every
-        total_steps = (load.strain_limit / strain_per_step) + ramp_time / step.dt
-        ctx = {
-            "rock": sc.rock, "material": material, "thickness": THICKNESS,
-            "contact": sctx["contact"], "skin": sctx["skin"], "comm_cutoff": sctx["comm_cutoff"],
-            "dt": step.dt, "timestep_notes": list(step.notes), "thermo_every": sc.run.thermo_every,
-            "platens": {"kn": kw, "restitution": material.contact.restitution, "speed": load.platen_speed,
-                        "ramp_time": max(ramp_time, step.dt), "strain_limit": load.strain_limit,
-                        "stop_fraction": load.stop_fraction, "local_damping": load.local_damping},
-            "ramp_strain": load.ramp_strain,
-            "sample_every": sample_every, "chunk_steps": chunk_steps,
-            "max_chunks": int(math.ceil(total_steps / chunk_steps)) + 1,
-            "specimen_key": engine_key(spec.decks["in.lammps"]),
-        }
-        styles = spec.styles + [("fix", "wall/gran/region"), ("fix", "print")]
+        ctx, styles = compression_context(sc, material, templates)
         return Prepared(decks={"in.lammps": render("ucs.lammps.j2", ctx, templates)}, styles=styles,
-                        extra={"context": ctx, "needs": {
-                            "specimen.restart": "the specimen: `dempipe run specimen` with this scenario's "
-                            "rock/packing/relax/material prints its folder; copy specimen.restart from it"}})
+                        extra={"context": ctx, "needs": NEEDS})
 
     def execute(self, run_dir: Path, sc, material, prepared: Prepared, options: RunOptions) -> dict:
         t0 = time.time()
@@ -95,17 +143,46 @@ class UcsScene(Scene):
         shutil.copy2(restart, run_dir / "specimen.restart")
         done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
                                progress=options.progress, label="ucs")
-        end = json.loads((run_dir / "ucs_end.json").read_text())
-        series = read_fix_print(run_dir / "ucs_series.txt")
-        if len(series) < 5:
-            raise SimulationError(f"ucs: only {len(series)} samples in ucs_series.txt")
-        metrics = ucs_metrics(series)
-        metrics.update({
-            "bonds_broken": end["bonds_broken"],
-            "bonds_initial": end["bonds_initial"], "steps": end["steps"], "ranks": done["ranks"],
-            "wall_time_s": time.time() - t0, "specimen_disks": spec_metrics["disks"],
-        })
+        ctx = prepared.extra["context"]
+        metrics = compression_metrics(run_dir, ctx)
+        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
+                        "specimen_disks": spec_metrics["disks"]})
         return metrics
+
+
+def compression_metrics(run_dir: Path, ctx: dict) -> dict:
+    """Metrics of one compression deck's outputs (series, end record, break record)."""
+    end = json.loads((run_dir / ctx["end_file"]).read_text())
+    series = read_fix_print(run_dir / ctx["series_file"])
+    if len(series) < 5:
+        raise SimulationError(f"{ctx['series_file']}: only {len(series)} samples")
+    metrics = ucs_metrics(series)
+    metrics.update({k: end[k] for k in ("bonds_broken", "bonds_initial", "steps", "gauge_left_disks",
+                                         "gauge_right_disks", "seat_steps", "seated_axial_stress")})
+    if not end["seated"]:
+        text = f"{ctx['end_file']}: seating did not reach its targets within loading.seat_chunks; loaded anyway"
+        print(f"warning: {text}", file=sys.stderr)
+        metrics.setdefault("warnings", []).append(text)
+    metrics.update(record_breaks(run_dir, ctx["breaks"], end["bonds_broken"]))
+    return metrics
+
+
+def record_breaks(run_dir: Path, breaks: Optional[dict], bonds_broken: int) -> dict:
+    """Split the broken bonds by mode from the break record (analysis.breaks); writes
+    bond_breaks.csv and compresses the two record files (kept: nothing is thrown away)."""
+    if breaks is None:
+        return {"break_modes": "not split: bpm/spring breaks on |strain| alone (analysis.breaks)"}
+    bond_file, disk_file = run_dir / breaks["bond_file"], run_dir / breaks["disk_file"]
+    found = find_breaks(read_dump(bond_file), read_dump(disk_file), breaks["strength"])
+    found.to_csv(run_dir / breaks["breaks_file"], index=False)
+    for path in (bond_file, disk_file):
+        with open(path, "rb") as src, gzip.open(str(path) + ".gz", "wb") as dst:
+            shutil.copyfileobj(src, dst)
+        path.unlink()
+    counts = break_counts(found)
+    # breaks after the last record (none when runs end on a record step) are not split
+    counts["bonds_broken_unrecorded"] = int(bonds_broken) - len(found)
+    return counts
 
 
 def ucs_metrics(series: pd.DataFrame) -> dict:

@@ -1,0 +1,27 @@
+"""The bond-break record of the lab tests (`_bond_breaks.j2`, dempipe.analysis.breaks): which
+files it writes, how often, and the critical loads its ratios are taken against."""
+
+from __future__ import annotations
+
+from typing import Optional
+
+from ..analysis.breaks import BondStrength
+
+BOND_FILE = "bond_states.txt"
+DISK_FILE = "disk_states.txt"
+BREAKS_FILE = "bond_breaks.csv"
+
+
+def break_files(prefix: str = "") -> dict:
+    """The record's file names; `prefix` keeps the files of several tests in one folder apart."""
+    return {"bond_file": prefix + BOND_FILE, "disk_file": prefix + DISK_FILE, "breaks_file": prefix + BREAKS_FILE}
+
+
+def break_record_context(material, bond: dict, every: int) -> Optional[dict]:
+    """Template context of the record (every `every` steps), or None where the bond model cannot
+    be split: bpm/spring breaks on |strain| alone, in tension and in compression, with no shear
+    or bending."""
+    if material.bond.model != "rotational":
+        return None
+    return {"every": every, **break_files(),
+            "strength": BondStrength(bond["fcr"], bond["fcs"], bond["tcb"], bond["kb"])}

@@ -1,0 +1,47 @@
+"""The confined compression scene (seed 3.4.1.3, Appendix B) on the real engine."""
+
+import pytest
+
+from dempipe.errors import InputError
+from dempipe.io.fix_print import read_fix_print
+from dempipe.runs import execute
+from dempipe.scenes import RunOptions
+from dempipe.scenes.ccs import ccs_metrics
+
+
+def test_mohr_coulomb_from_the_tests():
+    # sigma1 = 10 MPa + 4 sigma3: q = 4, sin(phi) = 3/5; unsorted input is sorted by pressure
+    m = ccs_metrics([2e6, 0.0, 1e6], [18e6, 10e6, 14e6])
+    assert m["confining_pressures"] == [0.0, 1e6, 2e6] and m["peak_axial_stresses"] == [10e6, 14e6, 18e6]
+    assert m["friction_angle_deg"] == pytest.approx(36.8699, abs=1e-3)
+    assert m["tangent_friction_angles_deg"] == pytest.approx([36.8699, 36.8699], abs=1e-3)
+    assert m["cohesion"] == pytest.approx(10e6 * (1 - 0.6) / (2 * 0.8))
+    assert "friction_angle_deg" not in ccs_metrics([1e6], [14e6])  # one pressure: no envelope
+
+
+@pytest.mark.parametrize("override", ["confinement.pressures=[0.0, -1.0]", "confinement.pressures=[]"])
+def test_bad_pressures_are_refused_before_anything_runs(tmp_path, override):
+    runs = tmp_path / "runs"
+    with pytest.raises(InputError, match="confinement.pressures"):
+        execute("ccs", [override], RunOptions(runs_dir=runs, cache_dir=tmp_path / "cache"))
+    assert not runs.exists() and not (tmp_path / "cache").exists()
+
+
+@pytest.mark.engine
+def test_confinement_raises_the_strength(tmp_path, cache_dir, lab_specimen):
+    # 0.1 m/s: the ordering does not need the quasi-static speed, and runs 4x faster
+    run = execute("ccs", ["confinement.pressures=[0.0, 2.413e6]", "loading.platen_speed=0.1"],
+                  RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
+    m = run.metrics
+    low, high = m["tests"]
+    assert m["confining_pressures"] == [0.0, 2.413e6]
+    assert high["ucs"] > 1.1 * low["ucs"] and m["peak_axial_stresses"] == [low["ucs"], high["ucs"]]
+    # seated hydrostatically, and the walls held the pressure through the loading
+    assert high["seated_axial_stress"] == pytest.approx(2.413e6, rel=0.03)
+    assert high["seated_lateral_stress"] == pytest.approx(2.413e6, rel=0.03)
+    series = read_fix_print(run.path / "ccs_p2_series.txt")
+    pre_peak = series[series["axial_stress"].cummax() < high["ucs"]]
+    assert pre_peak["lateral_stress"].mean() == pytest.approx(2.413e6, rel=0.05)
+    assert 0 < m["friction_angle_deg"] < 90 and m["tangent_friction_angles_deg"][0] == pytest.approx(
+        m["friction_angle_deg"])
+    assert (run.path / "in.p1.lammps").exists() and (run.path / "log.p2.lammps").exists()
