@@ -19,7 +19,7 @@ from pathlib import Path
 from dempipe import engine
 from dempipe.runs import resolve, write_inputs
 from dempipe.scenes import RunOptions
-from dempipe.scenes.ucs import ensure_specimen
+from dempipe.scenes.specimen import ensure_specimen
 
 SMALL = ["rock.width=0.025", "rock.height=0.006", "cutter.length=0.004", "damping_layer.thickness=0.002",
          "study.margin=0.004", "output.density_scale=100.0"]

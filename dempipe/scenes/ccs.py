@@ -26,7 +26,8 @@ from ..components.confinement import Confinement
 from ..io.fix_print import read_fix_print
 from ..render import render
 from . import Prepared, RunOptions, Scene
-from .ucs import NEEDS, UcsScenario, compression_context, compression_metrics, ensure_specimen, set_seating
+from .specimen import NEEDS, ensure_specimen
+from .ucs import UcsScenario, compression_context, compression_metrics, set_seating
 
 
 class CcsScenario(UcsScenario):

@@ -28,8 +28,7 @@ from ..errors import SimulationError
 from ..io.fix_print import read_fix_print
 from ..render import render
 from . import Prepared, RunOptions, Scene
-from .specimen import SpecimenScenario, SpecimenScene, engine_key
-from .ucs import ensure_specimen, specimen_of
+from .specimen import NEEDS, SpecimenScenario, SpecimenScene, engine_key, ensure_specimen, specimen_of
 
 
 class Study(Strict):
@@ -167,9 +166,7 @@ class CuttingScene(Scene):
         styles = spec.styles + [("fix", "rigid"), ("fix", "addforce"), ("fix", "move"), ("fix", "halt"),
                                 ("fix", "print"), ("command", "change_box"), ("command", "delete_atoms")]
         return Prepared(decks={"in.lammps": render("cutting.lammps.j2", ctx, templates)}, styles=styles,
-                        extra={"context": ctx, "needs": {
-                            "specimen.restart": "the specimen: `dempipe run specimen` with this scenario's "
-                            "rock/packing/relax/material prints its folder; copy specimen.restart from it"}})
+                        extra={"context": ctx, "needs": NEEDS})
 
     def execute(self, run_dir: Path, sc, material, prepared: Prepared, options: RunOptions) -> dict:
         t0 = time.time()

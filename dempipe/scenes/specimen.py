@@ -14,6 +14,7 @@ import math
 import os
 import shutil
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Optional
 
@@ -42,6 +43,25 @@ class SpecimenScenario(ScenarioBase):
     rock: Rock = Rock()
     packing: Packing = Packing()
     relax: Relax = Relax()
+
+
+NEEDS = {"specimen.restart": "the specimen: `dempipe run specimen` with this scenario's "
+         "rock/packing/relax/material prints its folder; copy specimen.restart from it"}
+
+
+def specimen_of(sc) -> SpecimenScenario:
+    """The specimen scenario a lab test or a cut stands on: the same rock, packing, relax, material."""
+    return SpecimenScenario(scene="specimen", material=sc.material, rock=sc.rock, packing=sc.packing,
+                            relax=sc.relax, run=sc.run)
+
+
+def ensure_specimen(sc, options: RunOptions) -> tuple[Path, dict]:
+    """The specimen's restart (generated, or loaded from the cache) and its metrics."""
+    from ..runs import execute_resolved, resolve_model
+
+    # --force reruns the test, not the specimen it stands on
+    run = execute_resolved(resolve_model(specimen_of(sc), options.templates), replace(options, force=False))
+    return run.path / "specimen.restart", run.metrics
 
 
 def cache_root(options: RunOptions) -> Path:

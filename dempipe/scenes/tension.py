@@ -34,7 +34,8 @@ from ..io.lammps_data import read_data
 from ..render import render
 from . import Prepared, RunOptions, Scene
 from .specimen import SpecimenScenario
-from .ucs import NEEDS, ensure_specimen, lab_context, record_breaks
+from .specimen import NEEDS, ensure_specimen
+from .ucs import lab_context, record_breaks
 
 
 class TensionScenario(SpecimenScenario):

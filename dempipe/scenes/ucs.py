@@ -19,7 +19,6 @@ import math
 import shutil
 import sys
 import time
-from dataclasses import replace
 from pathlib import Path
 from typing import Optional
 
@@ -37,30 +36,11 @@ from ..io.dump import read_dump
 from ..io.fix_print import read_fix_print
 from ..render import render
 from . import Prepared, RunOptions, Scene
-from .specimen import SpecimenScenario, engine_key
-
-NEEDS = {"specimen.restart": "the specimen: `dempipe run specimen` with this scenario's "
-         "rock/packing/relax/material prints its folder; copy specimen.restart from it"}
-
+from .specimen import NEEDS, SpecimenScenario, engine_key, ensure_specimen, specimen_of
 
 class UcsScenario(SpecimenScenario):
     scene: str = "ucs"
     loading: Loading = Loading()
-
-
-def specimen_of(sc) -> SpecimenScenario:
-    """The specimen scenario a lab test stands on: the same rock, packing, relax, material."""
-    return SpecimenScenario(scene="specimen", material=sc.material, rock=sc.rock, packing=sc.packing,
-                            relax=sc.relax, run=sc.run)
-
-
-def ensure_specimen(sc, options: RunOptions) -> tuple[Path, dict]:
-    """The specimen's restart (generated, or loaded from the cache) and its metrics."""
-    from ..runs import execute_resolved, resolve_model
-
-    # --force reruns the test, not the specimen it stands on
-    run = execute_resolved(resolve_model(specimen_of(sc), options.templates), replace(options, force=False))
-    return run.path / "specimen.restart", run.metrics
 
 
 def lab_context(sc, material, templates, load, extra_stiffness: dict, gauge_length: float,
