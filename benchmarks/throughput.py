@@ -1,0 +1,51 @@
+"""Throughput of the cutting deck: atom-steps per second on 1 and 2 MPI ranks, three sizes.
+
+Each size is the cutting-demo scene (depth mode, so every run does the same work) with a finer or
+coarser minimum diameter; the specimen is generated first and not timed. Usage:
+python benchmarks/throughput.py [MIN_DIAMETER ...]   (default 8e-4 6e-4 4.5e-4)
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from dempipe import engine
+from dempipe.runs import resolve, write_inputs
+from dempipe.scenes import RunOptions
+from dempipe.scenes.specimen import ensure_specimen
+
+BASE = ["cutter.control=depth", "cutter.depth=2e-3", "rock.width=0.03", "rock.height=0.008"]
+
+
+def main(argv: list[str]) -> None:
+    sizes = [float(a) for a in argv] or [8e-4, 6e-4, 4.5e-4]
+    work = Path(tempfile.mkdtemp(prefix="dempipe-throughput-"))
+    rows = []
+    for d in sizes:
+        res = resolve("cutting-demo", BASE + [f"rock.min_diameter={d}"])
+        restart, spec = ensure_specimen(res.scenario, RunOptions(runs_dir=work / "runs", cache_dir=work / "cache"))
+        for ranks in (1, 2):
+            folder = work / f"d{d:g}-np{ranks}"
+            write_inputs(folder, res)
+            shutil.copy2(restart, folder / "specimen.restart")
+            t0 = time.perf_counter()
+            done = engine.run_deck(folder, "in.lammps", res.prepared.styles, ranks)
+            wall = time.perf_counter() - t0
+            disks = spec["disks"]
+            rows.append((d, disks, ranks, done["steps"], wall, disks * done["steps"] / wall))
+    print(f"machine: {platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}")
+    print("| min diameter (mm) | disks | ranks | steps | wall (s) | atom-steps/s |")
+    print("|---|---|---|---|---|---|")
+    for d, n, r, s, w, rate in rows:
+        print(f"| {d * 1e3:g} | {n} | {r} | {s} | {w:.1f} | {rate:.3g} |")
+    shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
