@@ -6,7 +6,8 @@ is sigma = z kn delta (1 - n) / (pi d) (contact forces kn delta on branches of l
 radius strain eps changes each overlap delta by ~eps d, so d(sigma)/d(eps) = z kn (1 - n) / pi.
 The deck takes `servo_gain` of that Newton step per iteration.
 
-Packing runs at a soft stiffness (kn_pack = stiffness_factor x kn): the geometry of a packing
+Packing runs at a soft stiffness (kn_pack = stiffness_factor x E_target x 1 m, see
+`dempipe.scenes.specimen.packing_reference_kn`): the geometry of a packing
 does not need the rock's stiffness, and the soft contact allows a time step 1/sqrt(factor)
 longer. The largest overlap is removed from every radius before the rock's stiffness is
 switched on, so the bonded specimen carries no stored contact force (guide, section 6).
@@ -24,7 +25,7 @@ from .base import Strict
 
 class Packing(Strict):
     stiffness_factor: float = Field(
-        0.01, gt=0, le=1, description="packing contact stiffness / rock contact stiffness, -"
+        0.01, gt=0, le=1, description="packing contact stiffness / (target Young's modulus x 1 m; the contact modulus where no target is given), -"
     )
     isotropic_stress_fraction: float = Field(
         0.005, gt=0, le=0.05, description="target isotropic stress / material UCS, -"

@@ -21,6 +21,7 @@ from typing import Optional
 from pydantic import Field
 
 from .. import engine
+from ..components.base import THICKNESS
 from ..components.bonds import BOND_MODELS, BondGeometry
 from ..components.packing import Packing, Relax
 from ..components.rock import Rock
@@ -71,6 +72,16 @@ def cache_root(options: RunOptions) -> Path:
     return Path(env) if env else Path.home() / ".cache" / "dempipe"
 
 
+def packing_reference_kn(material) -> float:
+    """The stiffness the packing's soft contact is a fraction of, N/m per metre: the target
+    Young's modulus x 1 m where the material has one, else its contact modulus. Packing from the
+    targets, not from the micro-parameters, keeps the geometry of a specimen the same while a
+    calibration changes the micro-parameters: every trial then tests the same arrangement of
+    disks, and the search sees the parameters' effect, not a new packing's scatter."""
+    modulus = material.targets.young if material.targets.young is not None else material.contact.modulus
+    return modulus * THICKNESS
+
+
 def specimen_context(rock: Rock, packing: Packing, relax: Relax, material, thermo_every: int) -> dict:
     """Every number the specimen deck needs, derived from the validated sections."""
     diameters = rock.class_diameters()
@@ -84,7 +95,7 @@ def specimen_context(rock: Rock, packing: Packing, relax: Relax, material, therm
     rho = material.density
     r_mean = rock.mean_radius()
     m_mean = disk_mass(rho, r_mean)
-    kn_pack = packing.stiffness_factor * material.contact.kn
+    kn_pack = packing.stiffness_factor * packing_reference_kn(material)
     m_min_half = disk_mass(rho, rock.min_diameter / 4)
     pack_dt = derive_timestep(packing.dt_safety, m_min_half, {"packing contact kn": kn_pack})
 
