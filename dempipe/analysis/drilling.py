@@ -1,4 +1,4 @@
-"""Cutting-test metrics: depth of cut, study region, MSE (Eq. 4.1), ROP (Appendix C), MRR.
+"""Cutting-test metrics: depth of cut, study region, MSE (Eq. 4.1), ROP (Appendix C), normalised ROP (5.3.2), MRR.
 
 A cutting series is a DataFrame with columns ``time`` (s), ``x`` and ``y``
 (cutter tip position, m) and ``fx``, ``fy`` (force of the rock on the cutter,
@@ -22,6 +22,7 @@ __all__ = [
     "mse_total_work",
     "rop_appendix_c",
     "m_per_s_to_m_per_h",
+    "normalized_rop",
     "mrr",
     "drilling_metrics",
 ]
@@ -187,6 +188,30 @@ def rop_appendix_c(x, y, time, surface_y: float) -> float:
 def m_per_s_to_m_per_h(v):
     """Convert a speed from m/s to m/h."""
     return v * SECONDS_PER_HOUR
+
+
+def normalized_rop(rop_m_per_s, vibration_amplitude_m):
+    """Normalised ROP (n-ROP), 1/s: ROP divided by the amplitude of the applied vibration (seed 5.3.2, 6.5).
+
+    Babatunde's form, which the seed follows for its displacement-vibration
+    runs (Figures 5.15-5.17, 6.16-6.20): "ROP divided by amplitude of
+    vibration in that specific test", the amplitude being the displacement
+    amplitude of the shaking (zero to peak, m; e.g. the container walls'
+    prescribed amplitude, or a measured one from
+    :func:`dempipe.analysis.spectra.spectral_peak` of their position).  The
+    seed states no unit; in SI, (m/s) / m = 1/s.  ``rop_m_per_s`` as from
+    :func:`rop_appendix_c`.  Works elementwise on arrays of runs.  Raises
+    ValueError for an amplitude that is not positive: a run without
+    vibration has no normalised ROP.
+    """
+    rop = np.asarray(rop_m_per_s, dtype=float)
+    amplitude = np.asarray(vibration_amplitude_m, dtype=float)
+    if not np.all(np.isfinite(amplitude) & (amplitude > 0)):
+        bad = amplitude[~(np.isfinite(amplitude) & (amplitude > 0))] if amplitude.ndim else amplitude
+        raise ValueError(f"vibration_amplitude_m = {np.ravel(bad)[0]:g}; allowed: finite and > 0 m "
+                         f"(a run without vibration has no normalised ROP)")
+    n_rop = rop / amplitude
+    return float(n_rop) if n_rop.ndim == 0 else n_rop
 
 
 def mrr(removed_area, time) -> float:

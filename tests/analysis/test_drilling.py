@@ -157,3 +157,14 @@ def test_study_region_respects_an_earliest_start():
     s = pd.DataFrame({"time": x, "x": x, "y": np.full_like(x, 0.009), "fx": -1e4, "fy": 5e3})
     lo, hi = drilling.study_region(s, 0.01, 0.1, margin=0.03, x_min=0.02)
     assert lo == 0.02 and hi == pytest.approx(0.07)
+
+
+def test_normalized_rop_is_rop_over_vibration_amplitude():
+    # Seed 5.3.2: n-ROP = ROP / displacement amplitude; 0.075 m/s (270 m/h) at 0.1 mm -> 750 1/s.
+    assert drilling.normalized_rop(0.075, 1e-4) == pytest.approx(750.0, rel=1e-12)
+    # Elementwise over runs: three powers (amplitudes) at one ROP.
+    np.testing.assert_allclose(drilling.normalized_rop(0.075, [5e-5, 1e-4, 2e-4]), [1500.0, 750.0, 375.0])
+    with pytest.raises(ValueError, match="vibration_amplitude_m = 0; allowed: finite and > 0"):
+        drilling.normalized_rop(0.075, 0.0)
+    with pytest.raises(ValueError, match="vibration_amplitude_m = -1e-05"):
+        drilling.normalized_rop([0.07, 0.08], [1e-4, -1e-5])
