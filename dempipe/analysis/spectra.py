@@ -101,11 +101,15 @@ class SpectralPeak:
 def uniform_series(t, y, *, resample: bool = False, rtol: float = UNIFORM_RTOL):
     """(y, dt, resampled): the samples of a uniformly sampled series and its time step, s.
 
+    A time repeated in a row keeps only its last sample: ``run N every M``
+    makes ``fix print`` write each chunk's boundary step twice, the second
+    time after the chunk's command (cleaning's ``delete_atoms``) with the
+    forces recomputed, which is the state the run goes on from.
     Raises ValueError when ``t`` and ``y`` differ in length, hold fewer than 8
     samples or non-finite values, or (unless ``resample``) when ``t`` does not
-    increase in steps within ``rtol`` of their median.  With ``resample`` the
-    samples are sorted by time, repeated times keep their last sample, and
-    ``y`` is interpolated linearly onto an even grid at the median step.
+    then increase in steps within ``rtol`` of their median.  With ``resample``
+    the samples are sorted by time (repeats again keeping the last), and ``y``
+    is interpolated linearly onto an even grid at the median step.
     """
     t = np.asarray(t, dtype=float).ravel()
     y = np.asarray(y, dtype=float).ravel()
@@ -115,6 +119,8 @@ def uniform_series(t, y, *, resample: bool = False, rtol: float = UNIFORM_RTOL):
         raise ValueError(f"series has {t.size} samples; a spectrum needs at least 8")
     if not (np.isfinite(t).all() and np.isfinite(y).all()):
         raise ValueError("time or series holds NaN or inf")
+    keep = np.append(t[1:] != t[:-1], True)  # the last of each run of equal times
+    t, y = t[keep], y[keep]
     dt = np.diff(t)
     step = float(np.median(dt))
     if step > 0 and np.all(np.abs(dt - step) <= rtol * step):
@@ -190,7 +196,9 @@ def power_spectral_density(
     Segments of ``segment_duration_s`` (default: a quarter of the record, so
     7 segments at the 50 % overlap used) are detrended, windowed and averaged:
     a smoother, lower-resolution companion of :func:`amplitude_spectrum` whose
-    integral over frequency is the variance of the (detrended) series.
+    integral over frequency is the mean variance of the detrended segments
+    (the variance of the whole series for a stationary one; a drift slower
+    than a segment is removed segment by segment and does not appear).
     """
     y, dt, resampled = uniform_series(t, y, resample=resample)
     if detrend not in DETRENDS:

@@ -96,11 +96,18 @@ def test_uneven_sampling_is_refused_or_resampled():
     spec = spectra.amplitude_spectrum(t_bad, y, resample=True)
     assert spec.resampled
     assert spectra.spectral_peak(spec).frequency_Hz == pytest.approx(45.0, abs=spec.resolution_Hz)
-    # A repeated time (the same step printed twice) with resampling keeps one sample.
-    t_rep, y_rep = np.insert(t, 10, t[10]), np.insert(y, 10, y[10])
+    # A time going back is refused too.
     with pytest.raises(ValueError, match="not uniformly sampled"):
-        spectra.amplitude_spectrum(t_rep, y_rep)
-    assert spectra.amplitude_spectrum(t_rep, y_rep, resample=True).n_samples == t.size
+        spectra.amplitude_spectrum(t[::-1], y)
+
+
+def test_a_step_printed_twice_keeps_its_last_sample():
+    # fix print under `run N every M` writes each chunk's last step again after the chunk's command.
+    t, y = record([(45.0, 0.8, 0.3)])
+    t_rep, y_rep = np.insert(t, 11, t[10]), np.insert(y, 11, 99.0)  # second print of t[10], new value
+    y_kept, dt, resampled = spectra.uniform_series(t_rep, y_rep)
+    assert y_kept.size == t.size and y_kept[10] == 99.0 and not resampled
+    assert dt == pytest.approx(1 / FS_HZ)
 
 
 def test_bad_input_errors_name_the_value():
