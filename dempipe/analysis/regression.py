@@ -38,7 +38,8 @@ EQ_4_2 = "mse_MPa ~ vertical_load_kN + vx_m_per_s + I(1000 * cutter_mass_t) + cu
 # Eq. (4.3): vy_amplitude_m_per_s is the peak amplitude of the cutter's vertical velocity spectrum
 # (spectra.spectral_peak of vy).  The seed prints its F_y term as "0.147 x V_y" (same coefficient as
 # in Eq. 4.2); read as the vertical load: MSE = -1.923 + 0.147 F_y + 11.304 V_x - 34.793 V_y
-# - 479.566 V_y V_x + 17894.507 V_y^2.
+# - 479.566 V_y V_x + 17894.507 V_y^2.  That reading agrees with the seed's Figure 4.10b remark: at
+# V_x = 1.5 m/s and 125 kN it gives 32.0 MPa at V_y = 2 mm/s, falling to 25.5 MPa at V_y = 21 mm/s.
 EQ_4_3 = (
     "mse_MPa ~ vertical_load_kN + vx_m_per_s + vy_amplitude_m_per_s"
     " + vy_amplitude_m_per_s:vx_m_per_s + I(vy_amplitude_m_per_s**2)"

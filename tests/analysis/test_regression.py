@@ -102,6 +102,12 @@ def test_predict_matches_the_equation():
     by_hand = (c["Intercept"] + 0.147 * 125 + 11.304 * 1.5 - 34.793 * 0.01 - 479.566 * 0.015
                + 17894.507 * 1e-4)
     assert fit.predict(new)[0] == pytest.approx(by_hand, rel=1e-9)
+    # The reading of Eq. 4.3 (first "V_y" = F_y in kN, V_y in m/s) matches the seed's Figure 4.10b remark:
+    # at 1.5 m/s and 125 kN a larger V_y "can drop the MSE from 32 MPa to 25 MPa".
+    grid = pd.DataFrame({"vertical_load_kN": 125.0, "vx_m_per_s": 1.5,
+                         "vy_amplitude_m_per_s": np.linspace(0.002, 0.04, 381)})
+    mse = fit.predict(grid)
+    assert mse[0] == pytest.approx(32.0, abs=0.5) and mse.min() == pytest.approx(25.5, abs=0.5)
 
 
 def test_bad_formulas_and_tables_are_refused_clearly():
