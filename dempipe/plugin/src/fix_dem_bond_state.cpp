@@ -1,0 +1,207 @@
+/* dempipe: per-bond state of the dem/* bond styles (see fix_dem_bond_state.h). */
+#include "fix_dem_bond_state.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "memory.h"
+#include "update.h"
+#include "utils.h"
+
+#include <mpi.h>
+
+#include <cstdio>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+static constexpr int kRecordFields = 9;
+
+FixDemBondState::FixDemBondState(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), store(nullptr), file_started(false)
+{
+  if (narg != 4) error->all(FLERR, "fix dem/bond/state: expected one argument, NVALUES");
+  nvalues = utils::inumeric(FLERR, arg[3], false, lmp);
+  if (nvalues < 1) error->all(FLERR, "fix dem/bond/state: NVALUES must be >= 1");
+  if (atom->molecular != 1 || atom->bond_per_atom < 1)
+    error->all(FLERR, "fix dem/bond/state needs bonds (atom style with bonds, bond/per/atom >= 1)");
+  maxbond = atom->bond_per_atom;
+  stride = 1 + nvalues;
+  nbreak[0] = nbreak[1] = nbreak[2] = 0;
+
+  restart_peratom = 1;
+  create_attribute = 1;
+  maxexchange = maxbond * stride;
+  vector_flag = 1;
+  size_vector = 3;    // breaks so far: tension, shear, other
+  extvector = 0;
+  global_freq = 1;
+
+  grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nlocal; i++) set_arrays(i);
+}
+
+FixDemBondState::~FixDemBondState()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(store);
+}
+
+int FixDemBondState::setmask()
+{
+  return 0;    // only post_run (called for every fix) and the per-atom callbacks
+}
+
+void FixDemBondState::grow_arrays(int nmax)
+{
+  memory->grow(store, nmax, maxbond * stride, "dem/bond/state:store");
+}
+
+void FixDemBondState::copy_arrays(int i, int j, int /*delflag*/)
+{
+  std::memcpy(store[j], store[i], sizeof(double) * maxbond * stride);
+}
+
+void FixDemBondState::set_arrays(int i)
+{
+  std::memset(store[i], 0, sizeof(double) * maxbond * stride);
+}
+
+int FixDemBondState::pack_exchange(int i, double *buf)
+{
+  std::memcpy(buf, store[i], sizeof(double) * maxbond * stride);
+  return maxbond * stride;
+}
+
+int FixDemBondState::unpack_exchange(int nlocal, double *buf)
+{
+  std::memcpy(store[nlocal], buf, sizeof(double) * maxbond * stride);
+  return maxbond * stride;
+}
+
+int FixDemBondState::pack_restart(int i, double *buf)
+{
+  const int n = maxbond * stride;
+  buf[0] = n + 1;    // LAMMPS's convention: the first value is this fix's count, itself included
+  std::memcpy(buf + 1, store[i], sizeof(double) * n);
+  return n + 1;
+}
+
+void FixDemBondState::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int k = 0; k < nth; k++) m += static_cast<int>(extra[nlocal][m]);
+  const int n = static_cast<int>(extra[nlocal][m]) - 1;
+  if (n != maxbond * stride)
+    error->one(FLERR, "fix dem/bond/state: restart holds {} values per atom, expected {} "
+               "(bond/per/atom or the bond style changed)", n, maxbond * stride);
+  std::memcpy(store[nlocal], &extra[nlocal][m + 1], sizeof(double) * n);
+}
+
+int FixDemBondState::size_restart(int /*i*/)
+{
+  return maxbond * stride + 1;
+}
+
+int FixDemBondState::maxsize_restart()
+{
+  return maxbond * stride + 1;
+}
+
+double *FixDemBondState::create(int i, tagint partner, int hint)
+{
+  double *row = store[i];
+  int slot = -1;
+  if (hint >= 0 && hint < maxbond && row[hint * stride] == 0.0) slot = hint;
+  for (int k = 0; k < maxbond && slot < 0; k++)
+    if (row[k * stride] == 0.0) slot = k;
+  if (slot < 0) {
+    // reuse a slot whose partner is no longer bonded to i (its bond was deleted)
+    for (int k = 0; k < maxbond && slot < 0; k++) {
+      const tagint p = static_cast<tagint>(row[k * stride]);
+      bool bonded = false;
+      for (int m = 0; m < atom->num_bond[i]; m++)
+        if (atom->bond_atom[i][m] == p) bonded = true;
+      if (!bonded) slot = k;
+    }
+  }
+  if (slot < 0) error->one(FLERR, "fix dem/bond/state: no free bond slot on atom {}", atom->tag[i]);
+  std::memset(row + slot * stride, 0, sizeof(double) * stride);
+  row[slot * stride] = static_cast<double>(partner);
+  return row + slot * stride + 1;
+}
+
+void FixDemBondState::clear(int i, tagint partner)
+{
+  double *row = store[i];
+  const double p = static_cast<double>(partner);
+  for (int k = 0; k < maxbond; k++)
+    if (row[k * stride] == p) std::memset(row + k * stride, 0, sizeof(double) * stride);
+}
+
+void FixDemBondState::record_break(double time, double x, double y, int mode, tagint a, tagint b,
+                                   double v1, double v2, double v3)
+{
+  if (mode >= 1 && mode <= 3) nbreak[mode - 1]++;
+  if (record_file.empty()) return;
+  const double rec[kRecordFields] = {time, x, y, static_cast<double>(mode), static_cast<double>(a),
+                                     static_cast<double>(b), v1, v2, v3};
+  records.insert(records.end(), rec, rec + kRecordFields);
+}
+
+void FixDemBondState::set_record_file(const std::string &path, const std::string &columns)
+{
+  record_file = path;
+  record_columns = columns;
+}
+
+double FixDemBondState::compute_vector(int n)
+{
+  double mine = static_cast<double>(nbreak[n]), all = 0.0;
+  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+  return all;
+}
+
+void FixDemBondState::post_run()
+{
+  if (record_file.empty()) return;
+  // gather this run's break records on rank 0 and append them to the file
+  int mine = static_cast<int>(records.size());
+  std::vector<int> counts(comm->nprocs), displs(comm->nprocs);
+  MPI_Gather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, world);
+  std::vector<double> all;
+  if (comm->me == 0) {
+    int total = 0;
+    for (int p = 0; p < comm->nprocs; p++) {
+      displs[p] = total;
+      total += counts[p];
+    }
+    all.resize(total > 0 ? total : 1);
+  }
+  MPI_Gatherv(records.data(), mine, MPI_DOUBLE, all.data(), counts.data(), displs.data(),
+              MPI_DOUBLE, 0, world);
+  records.clear();
+  if (comm->me != 0) return;
+  FILE *fp = std::fopen(record_file.c_str(), file_started ? "a" : "w");
+  if (!fp) error->one(FLERR, "fix dem/bond/state: cannot open {}", record_file);
+  if (!file_started) std::fprintf(fp, "# %s\n", record_columns.c_str());
+  file_started = true;
+  const int total = displs[comm->nprocs - 1] + counts[comm->nprocs - 1];
+  for (int r = 0; r < total; r += kRecordFields) {
+    const double *v = &all[r];
+    std::fprintf(fp, "%.10g %.10g %.10g %d %lld %lld %.8g %.8g %.8g\n", v[0], v[1], v[2],
+                 static_cast<int>(v[3]), static_cast<long long>(v[4]),
+                 static_cast<long long>(v[5]), v[6], v[7], v[8]);
+  }
+  std::fclose(fp);
+}
+
+double FixDemBondState::memory_usage()
+{
+  return static_cast<double>(atom->nmax) * maxbond * stride * sizeof(double) +
+      records.capacity() * sizeof(double);
+}

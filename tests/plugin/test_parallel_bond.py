@@ -1,0 +1,162 @@
+"""dem/parallel (linear parallel bond, seed 3.2.3.2; Potyondy & Cundall 2004) against hand-computed
+values: two disks of unit thickness, R = lambda min(r_a, r_b), A = 2 R, I = (2 R)^3 / 12."""
+
+import math
+
+import numpy as np
+import pytest
+
+from tests.plugin.conftest import forces, two_disks
+
+pytestmark = pytest.mark.engine
+
+KN, KS = 2e13, 8e12          # Pa/m
+LAM = 0.9
+SIGMA_C, COH, PHI = 1e7, 2e7, 30.0
+
+
+def coeff(sigma_c=SIGMA_C, coh=COH, phi=PHI, gn=0.0, gs=0.0):
+    return f"{KN!r} {KS!r} {LAM!r} {sigma_c!r} {coh!r} {phi!r} {gn!r} {gs!r}"
+
+
+def geometry(r_a, r_b):
+    R = LAM * min(r_a, r_b)
+    return 2 * R, (2 * R) ** 3 / 12, R
+
+
+def read_breaks(path):
+    rows = [l.split() for l in path.read_text().splitlines() if l and not l.startswith("#")]
+    return [dict(time=float(r[0]), x=float(r[1]), y=float(r[2]), mode=int(r[3]), a=int(r[4]), b=int(r[5]),
+                 sigma=float(r[6]), tau=float(r[7]), sigma_n=float(r[8])) for r in rows]
+
+
+def test_normal_stiffness(plugin, tmp_path):
+    r_a, r_b = 1e-3, 0.8e-3
+    lmp = two_disks(plugin, tmp_path / "log", r_a, r_b, 0.0, "dem/parallel", coeff())
+    area, _, _ = geometry(r_a, r_b)
+    for d in (1e-8, -2e-8):  # tension, then compression (the disks overlap by 1e-8: contact too)
+        lmp.command(f"displace_atoms b move {d!r} 0 0 units box")
+        lmp.command("run 0 post no")
+        f, t = forces(lmp)
+        total = d if d > 0 else d + 1e-8
+        bond = -KN * area * total
+        contact = 1e10 * max(0.0, -total)
+        assert f[1, 0] == pytest.approx(bond + contact, rel=1e-9)
+        assert f[0, 0] == pytest.approx(-f[1, 0], rel=1e-12)
+        assert abs(f[1, 1]) < 1e-9 * abs(f[1, 0]) and np.all(np.abs(t) < 1e-12)
+    lmp.close()
+
+
+def test_shear_stiffness(plugin, tmp_path):
+    """Disk 2 slides by u_s = v dt N across the bond: Fs = -ks A u_s, torques -l Fs."""
+    r_a, r_b = 1e-3, 0.8e-3
+    dt, v, n = 1e-8, 1e-3, 1000
+    lmp = two_disks(plugin, tmp_path / "log", r_a, r_b, 0.0, "dem/parallel", coeff(), dt=dt)
+    lmp.command(f"fix slide b move linear 0 {v!r} 0")
+    lmp.command(f"run {n} post no")
+    f, t = forces(lmp)
+    area, _, _ = geometry(r_a, r_b)
+    us = v * dt * n
+    fs = -KS * area * us
+    assert f[1, 1] == pytest.approx(fs, rel=1e-4)  # the bond axis turned by u_s / L = 6e-6 rad
+    assert f[0, 1] == pytest.approx(-fs, rel=1e-4)
+    # lever arms: the contact point at distance r from each centre (touching disks)
+    assert t[1] == pytest.approx(-r_b * fs, rel=1e-4)
+    assert t[0] == pytest.approx(-r_a * fs, rel=1e-4)
+    lmp.close()
+
+
+def test_bending_stiffness(plugin, tmp_path):
+    """Equal disks spun oppositely: a relative rotation theta with no shear at the contact point;
+    M = -kn I theta on disk 2, +kn I theta on disk 1, no force."""
+    r = 1e-3
+    dt, w, n = 1e-8, 0.5, 1000
+    lmp = two_disks(plugin, tmp_path / "log", r, r, 0.0, "dem/parallel", coeff(), dt=dt)
+    lmp.command(f"set atom 1 omega 0 0 {-w!r}")
+    lmp.command(f"set atom 2 omega 0 0 {w!r}")
+    lmp.command(f"run {n} post no")
+    f, t = forces(lmp)
+    _, inertia, _ = geometry(r, r)
+    theta = 2 * w * dt * n
+    m = -KN * inertia * theta
+    assert t[1] == pytest.approx(m, rel=1e-9)
+    assert t[0] == pytest.approx(-m, rel=1e-9)
+    assert np.all(np.abs(f) < 1e-9 * abs(m) / r)
+    lmp.close()
+
+
+def _pull_until_break(lmp, step_block, max_blocks, component):
+    """Run in blocks; the largest |force| on disk 2 (component) while the bond held, and the
+    block it broke in."""
+    fmax = 0.0
+    for k in range(max_blocks):
+        lmp.command(f"run {step_block} post no")
+        if lmp.get_thermo("bonds") == 0:
+            return fmax, k
+        f, _ = forces(lmp)
+        fmax = max(fmax, abs(f[1, component]))
+    raise AssertionError("the bond never broke")
+
+
+def test_tensile_break_at_the_strength(plugin, tmp_path):
+    r_a, r_b = 1e-3, 0.8e-3
+    dt, v = 1e-8, 0.1   # 1e-9 m per step: the force grows by kn A 1e-9 = 0.2 % of the strength
+    lmp = two_disks(plugin, tmp_path / "log", r_a, r_b, 0.0, f"dem/parallel record {tmp_path / 'breaks.txt'}",
+                    coeff(), dt=dt)
+    area, _, _ = geometry(r_a, r_b)
+    lmp.command(f"fix pull b move linear {v!r} 0 0")
+    fmax, _ = _pull_until_break(lmp, 1, 2000, 0)
+    step_df = KN * area * v * dt
+    assert SIGMA_C * area - 1.001 * step_df <= fmax < SIGMA_C * area
+    f, _ = forces(lmp)
+    assert np.all(f == 0.0)  # broken: no bond force, and the disks are apart (no contact)
+    lmp.command("run 0 post yes")  # post_run writes the break record
+    (rec,) = read_breaks(tmp_path / "breaks.txt")
+    assert rec["mode"] == 1 and (rec["a"], rec["b"]) == (1, 2)
+    assert rec["sigma"] == pytest.approx(SIGMA_C, rel=3e-3)
+    assert rec["x"] == pytest.approx(r_a, rel=1e-3) and abs(rec["y"]) < 1e-12
+    assert lmp.extract_fix("DEMPIPE_PARALLEL_STATE", 0, 1, 0) == 1.0  # tension breaks so far
+    lmp.close()
+
+
+def test_bending_break(plugin, tmp_path):
+    """Pure bending breaks when |M| R / I reaches sigma_c (the maximum normal stress)."""
+    r = 1e-3
+    dt, w = 1e-8, 50.0
+    lmp = two_disks(plugin, tmp_path / "log", r, r, 0.0, f"dem/parallel record {tmp_path / 'breaks.txt'}",
+                    coeff(), dt=dt)
+    _, inertia, R = geometry(r, r)
+    lmp.command(f"set atom 1 omega 0 0 {-w!r}")
+    lmp.command(f"set atom 2 omega 0 0 {w!r}")
+    _, block = _pull_until_break(lmp, 10, 5000, 0)
+    lmp.command("run 0 post yes")
+    (rec,) = read_breaks(tmp_path / "breaks.txt")
+    assert rec["mode"] == 1
+    theta_c = SIGMA_C * inertia / R / (KN * inertia)
+    steps = math.ceil(theta_c / (2 * w * dt))
+    assert rec["time"] == pytest.approx(steps * dt, abs=1.5 * dt)
+    lmp.close()
+
+
+@pytest.mark.parametrize("sigma_n", [-4e6, 5e6, 2e7])
+def test_shear_break_on_the_mohr_coulomb_line(plugin, tmp_path, sigma_n):
+    """Hold a normal stress (tension negative), slide: the bond breaks in shear when
+    tau = |Fs| / A reaches c + sigma_n tan(phi). A gap keeps the contact out of it."""
+    r_a, r_b, gap = 1e-3, 0.8e-3, 5e-6
+    dt, v = 1e-8, 0.1
+    lmp = two_disks(plugin, tmp_path / "log", r_a, r_b, gap, f"dem/parallel record {tmp_path / 'breaks.txt'}",
+                    coeff(), dt=dt)
+    area, _, _ = geometry(r_a, r_b)
+    lmp.command(f"displace_atoms b move {-sigma_n / KN!r} 0 0 units box")
+    lmp.command(f"fix slide b move linear 0 {v!r} 0")
+    _pull_until_break(lmp, 1, 20000, 1)
+    lmp.command("run 0 post yes")
+    (rec,) = read_breaks(tmp_path / "breaks.txt")
+    assert rec["mode"] == 2
+    # the normal stress drifts a little as the disk slides (the bond axis turns): the strength
+    # is the one at the normal stress of the breaking step
+    assert rec["sigma_n"] == pytest.approx(sigma_n, abs=0.01 * abs(sigma_n))
+    strength = COH + rec["sigma_n"] * math.tan(math.radians(PHI))
+    step_tau = KS * v * dt
+    assert strength <= rec["tau"] < strength + 1.01 * step_tau
+    lmp.close()
