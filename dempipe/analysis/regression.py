@@ -53,7 +53,7 @@ NUMPY_FUNCTIONS = ("log", "log10", "exp", "sqrt", "abs")
 FORMULA_OPERATORS = ("~", "+", "-", "*", "/", "**", ":", "(", ")", ",", ".")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compare fields, not objects
 class ResponseSurface:
     """A fitted response surface.
 

@@ -49,7 +49,7 @@ UNIFORM_RTOL = 1e-3
 DETRENDS = ("linear", "constant", "none")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compare fields, not objects
 class Spectrum:
     """One-sided amplitude spectrum: ``amplitude[k]`` (unit of the series) at ``frequency_Hz[k]``."""
 
@@ -72,7 +72,7 @@ class Spectrum:
         return pd.DataFrame({"frequency_Hz": self.frequency_Hz, "amplitude": self.amplitude})
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # holds arrays: compare fields, not objects
 class PowerSpectralDensity:
     """Welch one-sided PSD: ``psd[k]`` (unit of the series squared per Hz) at ``frequency_Hz[k]``."""
 
