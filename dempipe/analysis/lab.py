@@ -35,6 +35,7 @@ class ElasticModuli:
     strain_end: float
     r2: float
     method: str
+    intercept_Pa: float = float("nan")  # stress where the line meets zero strain: draws the line
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -103,7 +104,8 @@ def moduli_at_half_peak(
     if kind == "secant":
         E = (target - sig[0]) / (eps_b - eps[0])
         nu = -(lat_b - (np.nan if lat is None else lat[0])) / (eps_b - eps[0])
-        return ElasticModuli(float(E), float(nu), float(eps_b), float(eps_b), float("nan"), "half_peak_secant")
+        return ElasticModuli(float(E), float(nu), float(eps_b), float(eps_b), float("nan"), "half_peak_secant",
+                             float(sig[0] - E * eps[0]))
     if kind == "tangent":
         band = np.abs(sig[: ipk + 1] / sig[ipk] - fraction) <= tangent_halfwidth
         idx = np.nonzero(band)[0]
@@ -113,7 +115,7 @@ def moduli_at_half_peak(
         nu = np.nan if lat is None else -stats.linregress(eps[idx], lat[idx]).slope
         return ElasticModuli(
             float(fit.slope), float(nu), float(eps[idx].min()), float(eps[idx].max()),
-            float(fit.rvalue**2), "half_peak_tangent",
+            float(fit.rvalue**2), "half_peak_tangent", float(fit.intercept),
         )
     raise ValueError(f"kind must be 'secant' or 'tangent', not {kind!r}")
 
@@ -213,5 +215,6 @@ def moduli_linear_fit(
     fit = stats.linregress(e[a:b], s[a:b])
     nu = np.nan if lat is None else -stats.linregress(e[a:b], lat[a:b]).slope
     return ElasticModuli(
-        float(fit.slope), float(nu), float(e[a]), float(e[b - 1]), float(fit.rvalue**2), "linear_fit_auto"
+        float(fit.slope), float(nu), float(e[a]), float(e[b - 1]), float(fit.rvalue**2), "linear_fit_auto",
+        float(fit.intercept),
     )

@@ -15,6 +15,7 @@ from scipy import stats
 __all__ = [
     "MohrCoulombFit",
     "tangent_friction_angles",
+    "tangent_lines",
     "mohr_coulomb_fit",
     "envelope",
     "mohr_circle",
@@ -51,6 +52,26 @@ def tangent_friction_angles(sigma3, sigma1) -> np.ndarray:
         sin_phi = dr / dc
     sin_phi = np.where((dc > 0) & (np.abs(sin_phi) <= 1.0), sin_phi, np.nan)
     return np.degrees(np.arcsin(sin_phi))
+
+
+def tangent_lines(sigma3, sigma1) -> list[tuple[float, float]]:
+    """The Appendix B tangent lines as (friction angle in degrees, intercept tau at sigma_n = 0).
+
+    One per pair of successive circles, in the order of :func:`tangent_friction_angles`.  A line
+    tau = b + sigma_n tan(phi) touches a circle (c, r) when its distance from the centre is r:
+    b = r / cos(phi) - c tan(phi), taken on the lower-pressure circle.  (NaN, NaN) where no
+    tangent exists.
+    """
+    s3, s1 = _pairs(sigma3, sigma1)
+    c, r = (s1 + s3) / 2.0, (s1 - s3) / 2.0
+    out = []
+    for k, phi in enumerate(tangent_friction_angles(s3, s1)):
+        if np.isnan(phi):
+            out.append((float("nan"), float("nan")))
+            continue
+        p = np.radians(phi)
+        out.append((float(phi), float(r[k] / np.cos(p) - c[k] * np.tan(p))))
+    return out
 
 
 @dataclass(frozen=True)

@@ -40,7 +40,25 @@ class Scene:
         raise NotImplementedError
 
     def execute(self, run_dir: Path, scenario, material, prepared: Prepared, options: RunOptions) -> dict:
+        """Run the deck(s) in run_dir, then `analyze`; add what only the run knows (ranks, time)."""
         raise NotImplementedError
+
+    # Post-processing: everything below reads the run folder's files only, so a folder whose
+    # decks the bare `lmp` ran (from `dempipe render`) is analysed the same way (`dempipe analyze`).
+
+    def end_files(self, prepared: Prepared) -> list[str]:
+        """Files the decks write last: all present means every deck ran to its end."""
+        return []
+
+    def analyze(self, run_dir: Path, scenario, material, prepared: Prepared) -> dict:
+        """The metrics, from the run folder's files (raises SimulationError when they say the run
+        did not do what it should)."""
+        raise NotImplementedError(f"the {self.name} scene has no analysis from files")
+
+    def figures(self, run_dir: Path, scenario, material, prepared: Prepared, metrics: dict,
+                out_dir: Path) -> list[Path]:
+        """Write the run's PNGs (`dempipe.plots`) into out_dir; returns their paths."""
+        return []
 
 
 def _registry() -> dict[str, Scene]:

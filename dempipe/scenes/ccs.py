@@ -27,7 +27,7 @@ from ..io.fix_print import read_fix_print
 from ..render import render
 from . import Prepared, RunOptions, Scene
 from .specimen import NEEDS, ensure_specimen
-from .ucs import UcsScenario, compression_context, compression_metrics, set_seating
+from .ucs import UcsScenario, compression_context, compression_metrics, set_seating, stress_strain_figure
 
 
 class CcsScenario(UcsScenario):
@@ -66,18 +66,45 @@ class CcsScene(Scene):
         t0 = time.time()
         restart, spec_metrics = ensure_specimen(sc, options)
         shutil.copy2(restart, run_dir / "specimen.restart")
-        tests = []
         for k, ctx in enumerate(prepared.extra["contexts"]):
             name = label_of(k)
             done = engine.run_deck(run_dir, f"in.{name}.lammps", prepared.styles, options.ranks,
                                    log_name=f"log.{name}.lammps", progress=options.progress, label=f"ccs {name}")
+        metrics = self.analyze(run_dir, sc, material, prepared)
+        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
+                        "specimen_disks": spec_metrics["disks"]})
+        return metrics
+
+    def end_files(self, prepared: Prepared) -> list[str]:
+        return [ctx["end_file"] for ctx in prepared.extra["contexts"]]
+
+    def analyze(self, run_dir: Path, sc, material, prepared: Prepared) -> dict:
+        tests = []
+        for ctx in prepared.extra["contexts"]:
             m = compression_metrics(run_dir, ctx)
             m.update(confinement_metrics(run_dir, ctx))
             tests.append(m)
         metrics = ccs_metrics([t["confining_pressure"] for t in tests], [t["ucs"] for t in tests])
-        metrics.update({"tests": tests, "ranks": done["ranks"], "wall_time_s": time.time() - t0,
-                        "specimen_disks": spec_metrics["disks"]})
+        metrics["tests"] = tests
         return metrics
+
+    def figures(self, run_dir: Path, sc, material, prepared: Prepared, metrics: dict, out_dir: Path) -> list[Path]:
+        from .. import plots
+
+        curves, out = [], []
+        for k, ctx in enumerate(prepared.extra["contexts"]):
+            series = read_fix_print(run_dir / ctx["series_file"])
+            p = ctx["confinement"]["pressure"]
+            curves.append((f"{label_of(k)}: {p / 1e6:.3g} MPa", series["axial_strain"], series["axial_stress"]))
+            out.append(stress_strain_figure(series, out_dir / f"stress_strain_{label_of(k)}.png",
+                                            f"CCS test {label_of(k)} at {p / 1e6:.3g} MPa: stress-strain"))
+        out.insert(0, plots.stress_strain_family(curves, out_dir / "stress_strain_all.png"))
+        s3, s1 = metrics["confining_pressures"], metrics["peak_axial_stresses"]
+        if len(set(s3)) >= 2:
+            out.insert(1, plots.mohr_circles(s3, s1, out_dir / "mohr_circles.png", fit=mohr.mohr_coulomb_fit(s3, s1),
+                                             tangents=mohr.tangent_lines(s3, s1),
+                                             title="Mohr circles at failure (Appendix B)"))
+        return out
 
 
 def confinement_metrics(run_dir: Path, ctx: dict) -> dict:

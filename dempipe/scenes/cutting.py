@@ -174,11 +174,18 @@ class CuttingScene(Scene):
         shutil.copy2(restart, run_dir / "specimen.restart")
         done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
                                progress=options.progress, label="cutting")
+        metrics = self.analyze(run_dir, sc, material, prepared)
+        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
+                        "specimen_disks": spec_metrics["disks"]})
+        return metrics
+
+    def end_files(self, prepared: Prepared) -> list[str]:
+        return ["cutting_end.json"]
+
+    def analyze(self, run_dir: Path, sc, material, prepared: Prepared) -> dict:
         start = json.loads((run_dir / "cutting_start.json").read_text())
         end = json.loads((run_dir / "cutting_end.json").read_text())
-        series = read_fix_print(run_dir / "cutting_series.txt")
-        if len(series) < 10 or not np.isfinite(series.to_numpy()).all():
-            raise SimulationError("cutting: the series is too short or holds NaN/inf (see cutting_series.txt)")
+        series = read_series(run_dir)
         st = sc.study
         try:
             metrics = drilling.drilling_metrics(series, start["surface_y"], sc.rock.width, st.margin,
@@ -190,11 +197,54 @@ class CuttingScene(Scene):
         metrics.update({
             "surface_y_m": start["surface_y"], "steps": end["steps"], "disks_left": end["atoms"],
             "removed_area_total_m2": float(series["removed_area"].iloc[-1]),
-            "bonds_lost": int(series["bonds_lost"].iloc[-1]), "ranks": done["ranks"],
-            "wall_time_s": time.time() - t0, "specimen_disks": spec_metrics["disks"],
+            "bonds_lost": int(series["bonds_lost"].iloc[-1]),
             "max_vx_error": float(np.max(np.abs(series["vx"] / sc.cutter.vx - 1.0))),
         })
         return metrics
+
+    def figures(self, run_dir: Path, sc, material, prepared: Prepared, metrics: dict, out_dir: Path) -> list[Path]:
+        from .. import plots
+        from ..analysis import spectra
+        from ..io.dump import iter_frames
+
+        series = read_series(run_dir)
+        surface = metrics["surface_y_m"]
+        study = (metrics["x_start_m"], metrics["x_end_m"])
+        x = series["x"].to_numpy()
+        region = series[(x >= study[0]) & (x <= study[1])]
+        t_study = (float(region["time"].iloc[0]), float(region["time"].iloc[-1]))
+        out = [plots.cutter_path(series["x"], series["y"], surface, out_dir / "cutter_path.png", study=study,
+                                 rock_width=sc.rock.width, title="Cutter path (seed Figure 4.2)"),
+               plots.forces(series["time"], series["fx"], series["fy"], out_dir / "forces.png", study_time=t_study)]
+        # seed 4.3 (Figures 4.6-4.8, 4.11): spectra over the study region, where the cut is steady
+        signals = {"vertical velocity vy (m/s)": region["vy"], "vertical force Fy (N/m)": region["fy"],
+                   "horizontal force Fx (N/m)": region["fx"], "edge height y (m)": region["y"]}
+        curves = {}
+        for label, values in signals.items():
+            # resample: a fix print repeats its sample where one `run` of the `every` loop ends and the
+            # next begins (a zero time step); dropping the repeat leaves the even grid as it was
+            spec = spectra.amplitude_spectrum(region["time"], values, resample=True)
+            curves[label] = (spec.frequency_Hz, spec.amplitude)
+        out.append(plots.spectra(curves, out_dir / "spectra.png", title="Amplitude spectra over the study region"))
+        dump = run_dir / "dump.cutting.lammpstrj"
+        if dump.exists():
+            last = None
+            for _, frame in iter_frames(dump):
+                last = frame
+            if last is not None and len(last) and "radius" in last:
+                tool = prepared.extra["context"]["cutter"]["type"]
+                out.append(plots.particles(last["x"], last["y"], last["radius"], out_dir / "last_frame.png",
+                                           types=last["type"], highlight_type=tool, path=(series["x"], series["y"]),
+                                           title="Last dump frame: rock (grey), cutter (red)"))
+        return out
+
+
+def read_series(run_dir: Path):
+    """The cutting series, refused when too short or not finite (a run that went wrong)."""
+    series = read_fix_print(run_dir / "cutting_series.txt")
+    if len(series) < 10 or not np.isfinite(series.to_numpy()).all():
+        raise SimulationError("cutting: the series is too short or holds NaN/inf (see cutting_series.txt)")
+    return series
 
 
 def check_cut(m: dict) -> None:

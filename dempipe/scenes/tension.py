@@ -89,17 +89,23 @@ class TensionScene(Scene):
         t0 = time.time()
         restart, spec_metrics = ensure_specimen(sc, options)
         shutil.copy2(restart, run_dir / "specimen.restart")
-        continuous = grip_continuity(read_data(restart.parent / "specimen.data"), sc.loading.grip_thickness,
-                                     sc.rock.max_diameter)
-        warnings = [
-            f"{name} grip: its disks (centres within loading.grip_thickness = {sc.loading.grip_thickness} m of "
-            f"the edge) hold no bonded chain across the width; the tensile strength will read low "
-            f"(seed 6.4.6: thicken the grip, e.g. to {2 * sc.rock.max_diameter:.3g} m = 2 max diameters)"
-            for name, ok in continuous.items() if not ok]
-        for text in warnings:
+        # the data file holds the bonds the grip check reads; beside the restart it keeps the folder
+        # analysable on its own
+        shutil.copy2(restart.parent / "specimen.data", run_dir / "specimen.data")
+        for text in grip_warnings(sc, grip_continuity(read_data(run_dir / "specimen.data"),
+                                                      sc.loading.grip_thickness, sc.rock.max_diameter)):
             print(f"warning: {text}", file=sys.stderr)
         done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
                                progress=options.progress, label="tension")
+        metrics = self.analyze(run_dir, sc, material, prepared)
+        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
+                        "specimen_disks": spec_metrics["disks"]})
+        return metrics
+
+    def end_files(self, prepared: Prepared) -> list[str]:
+        return ["tension_end.json"]
+
+    def analyze(self, run_dir: Path, sc, material, prepared: Prepared) -> dict:
         end = json.loads((run_dir / "tension_end.json").read_text())
         series = read_fix_print(run_dir / "tension_series.txt")
         if len(series) < 5:
@@ -108,10 +114,33 @@ class TensionScene(Scene):
         metrics.update({k: end[k] for k in ("bonds_broken", "bonds_initial", "steps", "gauge_length",
                                              "grip_top_disks", "grip_bottom_disks")})
         metrics.update(record_breaks(run_dir, prepared.extra["context"]["breaks"], end["bonds_broken"]))
+        data = run_dir / "specimen.data"
+        if data.exists():
+            continuous = grip_continuity(read_data(data), sc.loading.grip_thickness, sc.rock.max_diameter)
+            warnings = grip_warnings(sc, continuous)
+        else:  # a folder run by the bare lmp with only the restart copied in
+            continuous = {"top": None, "bottom": None}
+            warnings = ["grip continuity not checked: specimen.data (the specimen's data file) is not in the folder"]
         metrics.update({"grip_top_continuous": continuous["top"], "grip_bottom_continuous": continuous["bottom"],
-                        "warnings": warnings, "ranks": done["ranks"], "wall_time_s": time.time() - t0,
-                        "specimen_disks": spec_metrics["disks"]})
+                        "warnings": warnings})
         return metrics
+
+    def figures(self, run_dir: Path, sc, material, prepared: Prepared, metrics: dict, out_dir: Path) -> list[Path]:
+        from .. import plots
+
+        series = read_fix_print(run_dir / "tension_series.txt")
+        eps, sig = series["axial_strain"].to_numpy(), series["axial_stress"].to_numpy()
+        return [plots.stress_strain(eps, sig, out_dir / "stress_strain.png", fit=lab.moduli_linear_fit(eps, sig),
+                                    title="Direct tension test: stress-strain", stress_label="tensile stress")]
+
+
+def grip_warnings(sc, continuous: dict) -> list[str]:
+    """One warning per grip that holds no bonded chain across the width (seed 6.4.6)."""
+    return [
+        f"{name} grip: its disks (centres within loading.grip_thickness = {sc.loading.grip_thickness} m of "
+        f"the edge) hold no bonded chain across the width; the tensile strength will read low "
+        f"(seed 6.4.6: thicken the grip, e.g. to {2 * sc.rock.max_diameter:.3g} m = 2 max diameters)"
+        for name, ok in continuous.items() if not ok]
 
 
 def tension_metrics(series) -> dict:

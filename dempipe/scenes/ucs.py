@@ -123,12 +123,30 @@ class UcsScene(Scene):
         shutil.copy2(restart, run_dir / "specimen.restart")
         done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
                                progress=options.progress, label="ucs")
-        ctx = prepared.extra["context"]
-        metrics = compression_metrics(run_dir, ctx)
+        metrics = self.analyze(run_dir, sc, material, prepared)
         metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
                         "specimen_disks": spec_metrics["disks"]})
         return metrics
 
+
+    def end_files(self, prepared: Prepared) -> list[str]:
+        return [prepared.extra["context"]["end_file"]]
+
+    def analyze(self, run_dir: Path, sc, material, prepared: Prepared) -> dict:
+        return compression_metrics(run_dir, prepared.extra["context"])
+
+    def figures(self, run_dir: Path, sc, material, prepared: Prepared, metrics: dict, out_dir: Path) -> list[Path]:
+        series = read_fix_print(run_dir / prepared.extra["context"]["series_file"])
+        return [stress_strain_figure(series, out_dir / "stress_strain.png", "UCS test: stress-strain (Appendix A)")]
+
+
+def stress_strain_figure(series: pd.DataFrame, out: Path, title: str) -> Path:
+    """A compression series' stress-strain curve with both E fits of `ucs_metrics`."""
+    from .. import plots
+
+    eps, sig, lat = (series[c].to_numpy() for c in ("axial_strain", "axial_stress", "lateral_strain"))
+    return plots.stress_strain(eps, sig, out, lateral_strain=lat, half_peak=lab.moduli_at_half_peak(eps, sig, lat),
+                               fit=lab.moduli_linear_fit(eps, sig, lat), title=title)
 
 def compression_metrics(run_dir: Path, ctx: dict) -> dict:
     """Metrics of one compression deck's outputs (series, end record, break record)."""
@@ -153,10 +171,14 @@ def record_breaks(run_dir: Path, breaks: Optional[dict], bonds_broken: int) -> d
     if breaks is None:
         return {"break_modes": "not split: bpm/spring breaks on |strain| alone (analysis.breaks)"}
     bond_file, disk_file = run_dir / breaks["bond_file"], run_dir / breaks["disk_file"]
-    found = find_breaks(read_dump(bond_file), read_dump(disk_file), breaks["strength"])
+    # analysed again (`dempipe analyze`): the records are already compressed
+    bond_in, disk_in = (p if p.exists() else p.with_name(p.name + ".gz") for p in (bond_file, disk_file))
+    found = find_breaks(read_dump(bond_in), read_dump(disk_in), breaks["strength"])
     found.to_csv(run_dir / breaks["breaks_file"], index=False)
     for path in (bond_file, disk_file):
         with open(path, "rb") as src, gzip.open(str(path) + ".gz", "wb") as dst:
+        if not path.exists():
+            continue
             shutil.copyfileobj(src, dst)
         path.unlink()
     counts = break_counts(found)

@@ -1,0 +1,117 @@
+"""Post-processing of a run folder: the metrics again from its files, and its figures.
+
+A run folder holds the resolved scenario (`scenario.toml`) and material (`material.toml`); with
+them the scene's contexts are rebuilt and its `analyze` reads the outputs. This works on a folder
+made by `dempipe run` and on one made by `dempipe render` whose decks the bare `lmp` ran (no
+status.json): there the decks' last files (`Scene.end_files`) and the logs' ERROR lines say whether
+it finished. A failed, interrupted or unfinished folder is refused unless forced.
+"""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from . import scenario as scenario_mod
+from .components.material import Material
+from .errors import InputError, SimulationError
+from .runs import METRICS, read_status
+from .scenes import SCENES, Prepared, Scene
+
+FIGURES = "figures"
+# facts of the run itself, not of its files: kept from the metrics the run wrote
+RUN_FACTS = ("ranks", "wall_time_s", "specimen_disks")
+
+
+@dataclass
+class RunFolder:
+    """A run folder with its scenario, material, scene and the scene's rebuilt contexts."""
+
+    path: Path
+    scenario: object
+    material: Material
+    scene: Scene
+    prepared: Prepared
+    status: dict
+
+
+@dataclass
+class Analysis:
+    path: Path
+    metrics: dict
+    figures: list[Path] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+
+def open_run(run_dir) -> RunFolder:
+    """Read a run folder's scenario and material and rebuild the scene's contexts (no LAMMPS)."""
+    path = Path(run_dir)
+    if not path.is_dir():
+        raise InputError(f"{path}: not a folder")
+    for name in ("scenario.toml", "material.toml"):
+        if not (path / name).is_file():
+            raise InputError(f"{path}: no {name}; not a run folder (`dempipe run` or `dempipe render` writes one)")
+    sc = scenario_mod.load(str(path / "scenario.toml"))
+    try:
+        material = Material.model_validate(tomllib.loads((path / "material.toml").read_text()))
+    except (ValidationError, tomllib.TOMLDecodeError) as exc:
+        raise InputError(f"{path / 'material.toml'}: not a valid material: {exc}") from None
+    scene = SCENES[sc.scene]
+    templates = Path(sc.run.templates) if sc.run.templates and Path(sc.run.templates).is_dir() else None
+    return RunFolder(path, sc, material, scene, scene.prepare(sc, material, templates), read_status(path))
+
+
+def unfinished(run: RunFolder) -> str | None:
+    """Why the folder is not a finished run, or None when it is."""
+    state = run.status["state"]
+    if state in ("done", "incomplete"):  # incomplete: done, metrics.json since removed
+        return None
+    if state != "absent":
+        return f"status {state}" + (f": {run.status['reason']}" if run.status.get("reason") else "")
+    missing = [name for name in run.scene.end_files(run.prepared) if not (run.path / name).exists()]
+    errors = [f"{log.name}: {line}" for log in sorted(run.path.glob("log*.lammps"))
+              for line in log.read_text(errors="replace").splitlines() if line.startswith("ERROR")]
+    if errors:
+        return f"LAMMPS stopped with an error ({errors[0]})"
+    if missing:
+        return f"the deck did not finish: {', '.join(missing)} missing (written at the deck's end)"
+    return None
+
+
+def analyze_run(run_dir, force: bool = False, figures: bool = True) -> Analysis:
+    """Recompute metrics.json from the folder's files and write its figures into figures/.
+
+    Raises InputError for a folder that is not a finished run (unless ``force``) and
+    SimulationError when the files say the run went wrong (e.g. a cut that did not cut).
+    """
+    run = open_run(run_dir)
+    warnings = []
+    why = unfinished(run)
+    if why is not None:
+        if not force:
+            raise InputError(f"{run.path}: not analysed, {why} (--force analyses what is there)")
+        warnings.append(f"analysed with --force although {why}")
+    try:
+        metrics = run.scene.analyze(run.path, run.scenario, run.material, run.prepared)
+    except (FileNotFoundError, ValueError) as exc:
+        raise SimulationError(f"{run.path}: cannot analyse: {exc}") from None
+    old_path = run.path / METRICS
+    if old_path.exists():
+        old = json.loads(old_path.read_text())
+        metrics.update({k: old[k] for k in RUN_FACTS if k in old})
+    if warnings:
+        metrics["warnings"] = list(metrics.get("warnings", [])) + warnings
+    old_path.write_text(json.dumps(metrics, indent=2, sort_keys=True))
+    result = Analysis(run.path, metrics, warnings=list(metrics.get("warnings", [])))
+    if figures:
+        out_dir = run.path / FIGURES
+        out_dir.mkdir(exist_ok=True)
+        try:
+            result.figures = run.scene.figures(run.path, run.scenario, run.material, run.prepared, metrics, out_dir)
+        except (FileNotFoundError, ValueError) as exc:
+            result.warnings.append(f"figures not drawn: {exc}")
+    return result
