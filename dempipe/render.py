@@ -46,6 +46,15 @@ def _name(value) -> str:
     return value
 
 
+def plugin_for(bond_model: str) -> str:
+    """The path of dempipe's LAMMPS plugin if `bond_model` runs in it (built on first use), else ""."""
+    from .components.bonds import BOND_MODELS
+    from .plugin import plugin_path
+
+    model = BOND_MODELS.get(bond_model)
+    return str(plugin_path()) if model is not None and model.plugin else ""
+
+
 def environment(user_dirs: Iterable[Path] = ()) -> jinja2.Environment:
     search = [str(Path(d)) for d in user_dirs] + [str(package_templates())]
     env = jinja2.Environment(
@@ -58,6 +67,7 @@ def environment(user_dirs: Iterable[Path] = ()) -> jinja2.Environment:
     )
     env.filters["num"] = _num
     env.filters["name"] = _name
+    env.globals["plugin_for"] = plugin_for
     return env
 
 

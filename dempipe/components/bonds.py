@@ -15,7 +15,15 @@ uses the specimen's mean disk radius r (A = 2 lambda r t, L = 2 r, I = t (2 lamb
   It breaks on a sum of force and torque ratios (not PFC's maximum-stress rule) and ran
   ~10x slower per bond in 2D (167 ns per bond-step).
 
-A further model (our own contact models, a later issue) is one more entry in BOND_MODELS.
+* ``parallel`` -- `dem/parallel`, dempipe's own LAMMPS plugin (`dempipe.plugin`, built on first
+  use): the linear parallel bond of Potyondy & Cundall (2004) as PFC has it, per bond, in
+  parallel with the linear contact (bonded disks that touch also push through the contact).
+  Per-bond geometry from the two disks: R = lambda min(r1, r2), A = 2 R t, I = (2R)^3 t / 12.
+  Stiffness per area kn_bar = E_b / (2 r) (so kn_bar A = E_b A / L as for `rotational`, with r
+  the mean radius), ks_bar = kn_bar / (kn/ks), both Pa/m; force and moment incremental; breaks
+  when sigma = Fn/A + |M| R / I >= sigma_c (tension) or tau = |Fs| / A >= c + sigma_n tan(phi)
+  (shear; c = tau_c, phi = the bond's friction_angle, sigma_n = -Fn/A compression positive).
+  Each break is recorded (time, contact point, mode) by the plugin.
 """
 
 from __future__ import annotations
@@ -80,12 +88,33 @@ def rotational_coefficients(bond, geom: BondGeometry) -> dict:
     }
 
 
+def parallel_coefficients(bond, geom: BondGeometry) -> dict:
+    lam, r, t = bond.radius_multiplier, geom.mean_radius, THICKNESS
+    kn_bar = bond.modulus / (2.0 * r)
+    ks_bar = kn_bar / bond.stiffness_ratio
+    area = 2.0 * lam * r * t  # of a bond between two mean disks: for the time step, the dashpots
+    inertia = t * (2.0 * lam * r) ** 3 / 12.0
+    return {
+        "kn_bar": kn_bar,
+        "ks_bar": ks_bar,
+        "lambda": lam,
+        "sigma_c": bond.tensile_strength,
+        "cohesion": bond.shear_strength,
+        "phi_deg": bond.friction_angle,
+        "gamma_n": _dashpot(kn_bar * area, geom.mean_mass, geom.damping_ratio),
+        "gamma_s": _dashpot(ks_bar * area, geom.mean_mass, geom.damping_ratio),
+        "k_max": max(kn_bar, ks_bar) * area,
+        "k_rot_max": kn_bar * inertia,
+    }
+
+
 @dataclass(frozen=True)
 class BondModel:
     name: str
     partial: str
     styles: tuple[tuple[str, str], ...]
     coefficients: Callable[..., dict]
+    plugin: bool = False  # runs in dempipe's LAMMPS plugin (the deck loads it first)
 
 
 BOND_MODELS: dict[str, BondModel] = {
@@ -95,4 +124,7 @@ BOND_MODELS: dict[str, BondModel] = {
     "rotational": BondModel(
         "rotational", "_bond_rotational.j2", (("bond", "bpm/rotational"),), rotational_coefficients
     ),
+    # its style is in the plugin, loaded by the deck itself: nothing to ask the engine for first
+    "parallel": BondModel("parallel", "_bond_parallel.j2", (("command", "plugin"),), parallel_coefficients,
+                          plugin=True),
 }

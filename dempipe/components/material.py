@@ -64,6 +64,9 @@ class Bond(Strict):
     radius_multiplier: float = Field(1.0, gt=0, le=1, description="lambda: bond radius / min(r1, r2), -")
     tensile_strength: float = Field(gt=0, le=1e11, description="bond tensile strength sigma_c, Pa")
     shear_strength: float = Field(gt=0, le=1e11, description="bond shear strength (cohesion) tau_c, Pa")
+    friction_angle: float = Field(
+        0.0, ge=0, lt=90,
+        description="bond friction angle phi, degrees: shear strength c + sigma_n tan(phi) (`parallel` only)")
 
     def model_post_init(self, __context) -> None:
         if self.model not in BOND_MODELS:

@@ -188,7 +188,7 @@ class SpecimenScene(Scene):
 
     def _load_cached(self, run_dir, cache, prepared, options, t0) -> dict:
         header = "\n".join(l for l in (prepared.decks["in.lammps"].splitlines()) if l.startswith(
-            ("units", "dimension", "boundary", "atom_style", "comm_modify", "newton")))
+            ("units", "dimension", "boundary", "atom_style", "comm_modify", "newton", "plugin")))
         for name in ("specimen.restart", "specimen.data"):
             shutil.copy2(cache / name, run_dir / name)
         (run_dir / "in.load.lammps").write_text(LOAD_DECK.format(header=header, restart="specimen.restart"))
