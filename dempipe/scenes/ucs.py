@@ -128,7 +128,6 @@ class UcsScene(Scene):
                         "specimen_disks": spec_metrics["disks"]})
         return metrics
 
-
     def end_files(self, prepared: Prepared) -> list[str]:
         return [prepared.extra["context"]["end_file"]]
 
@@ -147,6 +146,7 @@ def stress_strain_figure(series: pd.DataFrame, out: Path, title: str) -> Path:
     eps, sig, lat = (series[c].to_numpy() for c in ("axial_strain", "axial_stress", "lateral_strain"))
     return plots.stress_strain(eps, sig, out, lateral_strain=lat, half_peak=lab.moduli_at_half_peak(eps, sig, lat),
                                fit=lab.moduli_linear_fit(eps, sig, lat), title=title)
+
 
 def compression_metrics(run_dir: Path, ctx: dict) -> dict:
     """Metrics of one compression deck's outputs (series, end record, break record)."""
@@ -176,9 +176,9 @@ def record_breaks(run_dir: Path, breaks: Optional[dict], bonds_broken: int) -> d
     found = find_breaks(read_dump(bond_in), read_dump(disk_in), breaks["strength"])
     found.to_csv(run_dir / breaks["breaks_file"], index=False)
     for path in (bond_file, disk_file):
-        with open(path, "rb") as src, gzip.open(str(path) + ".gz", "wb") as dst:
         if not path.exists():
             continue
+        with open(path, "rb") as src, gzip.open(str(path) + ".gz", "wb") as dst:
             shutil.copyfileobj(src, dst)
         path.unlink()
     counts = break_counts(found)
