@@ -16,3 +16,12 @@ class SimulationError(DempipeError):
         super().__init__(message)
         self.run_dir = run_dir
         self.log_path = log_path
+
+
+class FileFormatError(DempipeError, ValueError):
+    """A file LAMMPS wrote is truncated or not in the format expected: the message names the file
+    and the line (text) or byte offset (binary); `path`, `line`, `offset` hold them."""
+
+    def __init__(self, message: str, path=None, line=None, offset=None):
+        super().__init__(message)
+        self.path, self.line, self.offset = path, line, offset

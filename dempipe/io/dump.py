@@ -1,48 +1,409 @@
-"""Reader of LAMMPS text `dump custom` files: every frame, whatever its atom count (cleaning
-deletes disks between frames), atoms sorted by id."""
+"""Reader of LAMMPS dumps: `dump custom` and `dump local`, as text, gzipped text or binary.
+
+    from dempipe.io.dump import read_dump, iter_frames
+
+    for frame in iter_frames("dump.cutting.lammpstrj"):      # one frame in memory at a time
+        frame.timestep, frame.atoms, frame.box, frame.time    # atoms: DataFrame, the dump's columns
+    for step, atoms in read_dump(path): ...                   # a Frame also unpacks as (timestep, atoms)
+    frames = read_dump(path, partial=True)                    # a damaged file: the frames before the damage
+
+The kind of file is found from its content, not its name: gzip by its magic bytes, then text (it
+starts with ``ITEM:``) or LAMMPS's binary dump (what ``dump custom`` writes to a ``*.bin`` file).
+Every frame is read whatever its atom count (cleaning deletes disks between frames); rows are
+sorted by ``id`` where the dump has one (a `dump local` keeps LAMMPS's order); the columns
+``id type mol proc procp1 ix iy iz id1 id2`` come as int64, every other one as float64 (a text
+column that is not a number, such as ``element``, stays a string).
+
+A truncated or corrupt file raises `dempipe.errors.FileFormatError` (a ValueError) naming the file
+and the line (text) or the byte offset (binary) where it goes wrong; with ``partial=True`` the
+complete frames before that point are returned instead and the damage is reported as a warning.
+
+Text is parsed a whole frame at a time by polars' CSV reader (multi-threaded): on the benchmark
+dump (`benchmarks/readers.py`) that is several times faster than a parser in Python.
+"""
 
 from __future__ import annotations
 
+import io
+import struct
+import warnings
+import zlib
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
+from typing import BinaryIO, Iterator, Optional
 
 import numpy as np
 import pandas as pd
 
+from ..errors import FileFormatError
 
-def iter_frames(path: str | Path) -> Iterator[tuple[int, pd.DataFrame]]:
-    """(timestep, atoms) for each frame; atoms has the dump's columns, sorted by id."""
+INTEGER_COLUMNS = frozenset({"id", "type", "mol", "proc", "procp1", "ix", "iy", "iz", "id1", "id2"})
+_CHUNK = 1 << 25  # bytes read at a time: many frames per read, bounded memory for huge files
+_BOUNDARY = "pfsm"  # LAMMPS's boundary codes 0..3 in a binary dump
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """One dump frame. `box` is ``[[xlo, xhi], [ylo, yhi], [zlo, zhi]]`` (m, the bounding box for
+    a triclinic cell), `tilt` ``(xy, xz, yz)`` or None, `boundary` the three flags such as
+    ``("pp", "ff", "pp")``, `time` the simulated time (s) when the dump has ``dump_modify time
+    yes``, `units` the unit style when it has ``units yes``. Unpacks as ``(timestep, atoms)``."""
+
+    timestep: int
+    atoms: pd.DataFrame
+    box: np.ndarray
+    boundary: tuple[str, str, str]
+    tilt: Optional[tuple[float, float, float]] = None
+    time: Optional[float] = None
+    units: Optional[str] = None
+
+    @property
+    def columns(self) -> list[str]:
+        return list(self.atoms.columns)
+
+    def __iter__(self):
+        return iter((self.timestep, self.atoms))
+
+    def __getitem__(self, i):
+        return (self.timestep, self.atoms)[i]
+
+    def __len__(self) -> int:
+        return 2
+
+
+def iter_frames(path: str | Path, partial: bool = False) -> Iterator[Frame]:
+    """The frames of a text, gzipped-text or binary dump, one at a time (see the module doc)."""
     path = Path(path)
-    with open(path) as fh:
-        line_no = 0
-        while True:
-            line = fh.readline()
-            line_no += 1
-            if not line:
-                return
-            if not line.startswith("ITEM: TIMESTEP"):
-                raise ValueError(f"{path}, line {line_no}: expected 'ITEM: TIMESTEP', got {line.strip()!r}")
-            step = int(fh.readline())
-            fh.readline()  # ITEM: NUMBER OF ATOMS
-            n = int(fh.readline())
-            for _ in range(4):  # ITEM: BOX BOUNDS and its three lines
-                fh.readline()
-            cols = fh.readline().split()[2:]
-            line_no += 8
-            rows = [fh.readline() for _ in range(n)]
-            line_no += n
-            if n and not rows[-1].strip():
-                raise ValueError(f"{path}, line {line_no}: frame at step {step} is truncated")
-            data = np.loadtxt(rows, ndmin=2) if n else np.empty((0, len(cols)))
-            frame = pd.DataFrame(data, columns=cols)
-            for c in ("id", "type"):
-                if c in frame:
-                    frame[c] = frame[c].astype(np.int64)
-            if "id" in frame:
-                frame = frame.sort_values("id").reset_index(drop=True)
-            yield step, frame
+    with open(path, "rb") as raw:
+        fh: BinaryIO = _Gunzip(raw) if raw.peek(2)[:2] == b"\x1f\x8b" else raw
+        first = fh.peek(8)[:8]
+        # LAMMPS's binary dumps open with a negative int64 (new) or a time step (old): not text
+        text = all(32 <= b < 127 or b in b"\t\r\n" for b in first)
+        reader = _text_frames if text else _binary_frames
+        try:
+            yield from reader(path, fh)
+        except FileFormatError as err:
+            if not partial:
+                raise
+            warnings.warn(f"{err} (partial=True: the frames before it are returned)", stacklevel=2)
 
 
-def read_dump(path: str | Path) -> list[tuple[int, pd.DataFrame]]:
-    """All frames of a text dump."""
-    return list(iter_frames(path))
+def read_dump(path: str | Path, partial: bool = False) -> list[Frame]:
+    """All frames of a dump (see the module doc)."""
+    return list(iter_frames(path, partial=partial))
+
+
+class _Gunzip(io.RawIOBase):
+    """A gzip stream whose end, if cut off, is where the data ends (gzip.GzipFile raises and
+    drops what it had decompressed, so partial reads would lose the last complete frames)."""
+
+    def __init__(self, raw: BinaryIO):
+        self.raw, self.pending, self.cut = raw, b"", False
+        self.z = zlib.decompressobj(wbits=31)
+
+    def readable(self) -> bool:
+        return True
+
+    def peek(self, n: int) -> bytes:
+        while len(self.pending) < n and self._more():
+            pass
+        return self.pending
+
+    def _more(self) -> bool:
+        data = self.raw.read(1 << 22)
+        if not data:
+            if not self.z.eof and (self.pending or self.z.unconsumed_tail):
+                self.cut = True
+            return False
+        out = self.z.decompress(data)
+        while self.z.eof and self.z.unused_data:  # concatenated gzip members
+            rest = self.z.unused_data
+            self.z = zlib.decompressobj(wbits=31)
+            out += self.z.decompress(rest)
+        self.pending += out
+        return True
+
+    def read(self, n: int = -1) -> bytes:
+        while (n < 0 or len(self.pending) < n) and self._more():
+            pass
+        if n < 0:
+            n = len(self.pending)
+        out, self.pending = self.pending[:n], self.pending[n:]
+        return out
+
+
+# ---------------------------------------------------------------------------------------------
+# text
+
+
+def _text_frames(path: Path, fh: BinaryIO) -> Iterator[Frame]:
+    buf, pos, line, eof, units = b"", 0, 1, False, None
+
+    def more() -> bool:
+        nonlocal buf, pos, eof
+        if eof:
+            return False
+        chunk = fh.read(max(_CHUNK, len(buf) - pos))  # doubling: a huge frame costs linear time
+        if not chunk:
+            eof = True
+            return False
+        buf, pos = buf[pos:] + chunk, 0
+        return True
+
+    while True:
+        # a frame: its ITEM header lines up to `ITEM: ATOMS ...`, then its rows up to the next ITEM
+        head_end = _find_rows_header(buf, pos)
+        data_end = buf.find(b"ITEM:", head_end) if head_end >= 0 else -1
+        if data_end < 0 and not eof:
+            if more():
+                continue
+        if head_end < 0:
+            if buf[pos:].strip():
+                _text_damage(path, buf, pos, line, None)
+            return
+        if data_end < 0:
+            data_end = len(buf)
+        header = buf[pos:head_end].decode("ascii", "replace").split("\n")[:-1]
+        step, n, box, bounds, tilt, time, units, columns = _parse_header(path, header, line, units)
+        rows = buf[head_end:data_end]
+        first_row = line + len(header)
+        complete = rows.count(b"\n")
+        cut = bool(rows) and not rows.endswith(b"\n")  # LAMMPS ends every row with a newline
+        if complete + cut != n or cut:
+            at = first_row + min(complete, n)
+            if data_end == len(buf) and complete <= n:
+                raise FileFormatError(f"{path}: line {at}: frame at step {step} is cut off after {complete} of its {n} "
+                                      "rows: the file is truncated", path, at)
+            raise FileFormatError(f"{path}: line {at}: frame at step {step} has {complete + cut} rows where its "
+                                  f"header says {n}", path, at)
+        table = _parse_rows(path, rows, columns, first_row)
+        yield Frame(step, _frame_table(table, columns), box, bounds, tilt, time, units)
+        line = first_row + n
+        pos = data_end
+
+
+def _find_rows_header(buf: bytes, pos: int) -> int:
+    """Index just past the `ITEM: ATOMS ...` (or `ITEM: ENTRIES ...`) line of the header at pos,
+    or -1 when the buffer does not hold it yet (a header is a dozen short lines)."""
+    i = pos
+    for _ in range(64):
+        end = buf.find(b"\n", i)
+        if end < 0:
+            return -1
+        if buf.startswith(b"ITEM: ATOMS", i) or buf.startswith(b"ITEM: ENTRIES", i):
+            return end + 1
+        i = end + 1
+    return i  # no such line: _parse_header names what is there
+
+
+def _parse_header(path: Path, lines: list[str], line0: int, units):
+    items: dict[str, tuple[int, str, list[str]]] = {}
+    i = 0
+    while i < len(lines):
+        text = lines[i]
+        if not text.startswith("ITEM: "):
+            raise FileFormatError(f"{path}: line {line0 + i}: expected an 'ITEM:' line, got {text[:60]!r}",
+                                  path, line0 + i)
+        name = text[6:].strip()
+        key = next((k for k in ("BOX BOUNDS", "ATOMS", "ENTRIES") if name.startswith(k)), name)
+        width = {"BOX BOUNDS": 3, "ATOMS": 0, "ENTRIES": 0}.get(key, 1)
+        items[key] = (line0 + i, name[len(key):].split(), lines[i + 1:i + 1 + width])
+        if len(items[key][2]) < width:
+            raise FileFormatError(f"{path}: line {line0 + i}: ITEM: {key} is cut off", path, line0 + i)
+        i += 1 + width
+    if not items or next(iter(items)) not in ("TIMESTEP", "UNITS", "TIME"):
+        raise FileFormatError(f"{path}: line {line0}: expected 'ITEM: TIMESTEP', got {lines[0][:60]!r}", path, line0)
+    for key in ("TIMESTEP", "BOX BOUNDS"):
+        if key not in items:
+            raise FileFormatError(f"{path}: line {line0}: the frame has no 'ITEM: {key}'", path, line0)
+    count_key = "NUMBER OF ATOMS" if "ATOMS" in items else "NUMBER OF ENTRIES"
+    if count_key not in items:
+        raise FileFormatError(f"{path}: line {line0}: the frame has no 'ITEM: {count_key}'", path, line0)
+    step = _number(path, items["TIMESTEP"], int)
+    n = _number(path, items[count_key], int)
+    time = _number(path, items["TIME"], float) if "TIME" in items else None
+    if "UNITS" in items:
+        units = items["UNITS"][2][0].strip()
+    at, flags, values = items["BOX BOUNDS"]
+    try:
+        box = np.array([v.split() for v in values], dtype=float)
+    except ValueError:
+        box = np.empty((0, 0))
+    if box.shape not in ((3, 2), (3, 3)) or flags[:1] == ["abc"]:
+        raise FileFormatError(f"{path}: line {at}: BOX BOUNDS of an orthogonal or restricted triclinic box expected, "
+                              f"got {' '.join(flags)!r} with {values!r}", path, at)
+    tilt = tuple(box[:, 2]) if box.shape[1] == 3 else None
+    bounds = tuple((flags[-3:] if len(flags) >= 3 else ["pp", "pp", "pp"]))
+    columns = items.get("ATOMS", items.get("ENTRIES"))[1]
+    return step, n, box[:, :2].copy(), bounds, tilt, time, units, columns
+
+
+def _number(path: Path, item, kind):
+    at, _, values = item
+    try:
+        return kind(values[0])
+    except ValueError:
+        raise FileFormatError(f"{path}: line {at + 1}: expected a number, got {values[0][:60]!r}", path, at + 1) from None
+
+
+def _parse_rows(path: Path, rows: bytes, columns: list[str], first_row: int) -> dict[str, np.ndarray]:
+    """The rows of one frame as one array per column: polars' CSV reader, all float64 (ids are
+    exact below 2**53); a frame it cannot read that way (padded formats, string columns) goes
+    to pandas' whitespace parser; a row neither can read is reported by its line."""
+    if not columns:
+        raise FileFormatError(f"{path}: line {first_row - 1}: the ITEM line names no columns", path, first_row - 1)
+    if not rows:
+        return {c: np.empty(0) for c in columns}
+    import polars as pl  # noqa: PLC0415 - costs 0.4 s at import; only readers of text dumps need it
+
+    eol = rows.find(b"\n")
+    ragged = rows[eol - 1:eol] == b" "  # older LAMMPS ended each row with a space
+    try:
+        table = pl.read_csv(rows, separator=" ", has_header=False, new_columns=columns,
+                            schema={c: pl.Float64 for c in columns}, truncate_ragged_lines=ragged)
+        return {c: table.get_column(c).to_numpy() for c in columns}
+    except Exception:  # noqa: BLE001 - any failure: the careful path below finds or reads the row
+        pass
+    _check_rows(path, rows, columns, first_row)
+    frame = pd.read_csv(io.BytesIO(rows), sep=r"\s+", header=None, names=columns, engine="c")
+    return {c: frame[c].to_numpy() for c in columns}
+
+
+def _check_rows(path: Path, rows: bytes, columns: list[str], first_row: int) -> None:
+    """Raise for the first row with the wrong number of values, or with a value whose kind (number
+    or text) differs from most rows' in its column (a corrupt row, not a text column)."""
+    kinds = []
+    for k, text in enumerate(rows.decode("utf-8", "replace").splitlines()):
+        tokens = text.split()
+        if len(tokens) != len(columns):
+            raise FileFormatError(f"{path}: line {first_row + k}: {len(tokens)} values where the ITEM line names "
+                                  f"{len(columns)} columns ({' '.join(columns)})", path, first_row + k)
+        kinds.append([_is_number(t) for t in tokens])
+    numeric = np.array(kinds, dtype=bool)
+    usual = numeric.mean(axis=0) >= 0.5
+    odd = np.flatnonzero((numeric != usual).any(axis=1))
+    if len(odd):
+        k = int(odd[0])
+        c = int(np.flatnonzero(numeric[k] != usual)[0])
+        token = rows.decode("utf-8", "replace").splitlines()[k].split()[c]
+        raise FileFormatError(f"{path}: line {first_row + k}: column {columns[c]} = {token[:40]!r} is "
+                              f"{'a number' if numeric[k, c] else 'not a number'} unlike the column's other rows",
+                              path, first_row + k)
+
+
+def _is_number(token: str) -> bool:
+    try:
+        float(token)
+        return True
+    except ValueError:
+        return False
+
+
+def _frame_table(table: dict[str, np.ndarray], columns: list[str]) -> pd.DataFrame:
+    """Rows sorted by id, integer columns as int64."""
+    if "id" in table and len(table["id"]) > 1:
+        ids = table["id"]
+        if not (ids[1:] > ids[:-1]).all():
+            order = np.argsort(ids, kind="stable")
+            table = {c: v[order] for c, v in table.items()}
+    out = {}
+    for c in columns:
+        v = table[c]
+        if c in INTEGER_COLUMNS and v.dtype.kind == "f":
+            v = v.astype(np.int64)
+        out[c] = v
+    return pd.DataFrame(out, copy=False)
+
+
+def _text_damage(path: Path, buf: bytes, pos: int, line: int, step) -> None:
+    """Raise for a tail that is not a complete frame: a header cut off or not a dump at all."""
+    tail = buf[pos:].decode("ascii", "replace")
+    first = tail.split("\n", 1)[0]
+    if first.startswith("ITEM:"):
+        raise FileFormatError(f"{path}: line {line}: the last frame's header is cut off "
+                              f"(no 'ITEM: ATOMS' line follows)", path, line)
+    raise FileFormatError(f"{path}: line {line}: expected 'ITEM: TIMESTEP', got {first[:60]!r}", path, line)
+
+
+# ---------------------------------------------------------------------------------------------
+# binary: LAMMPS's layout (dump.cpp, dump_custom.cpp; tools/binary2txt.cpp reads it), per frame:
+#   [int64 -len, magic (len chars), int32 endian (1), int32 revision]   (since 2021, every frame)
+#   int64 timestep, int64 rows, int32 triclinic, 6 x int32 boundary codes,
+#   6 x float64 xlo xhi ylo yhi zlo zhi, [3 x float64 xy xz yz if triclinic], int32 columns,
+#   [revision >= 2: int32 len + unit style (first frame only, else len 0),
+#    int8 time flag [+ float64 time], int32 len + column names separated by spaces],
+#   int32 chunks (one per writing rank), then per chunk: int32 values, that many float64.
+
+
+def _binary_frames(path: Path, fh: BinaryIO) -> Iterator[Frame]:
+    offset, units, endian, columns = 0, None, "<", None
+
+    def take(n: int, what: str, step=None) -> bytes:
+        nonlocal offset
+        data = fh.read(n)
+        if len(data) < n:
+            where = f"frame at step {step}: " if step is not None else ""
+            raise FileFormatError(f"{path}: byte {offset}: {where}{what} is cut off ({len(data)} of {n} bytes): "
+                                  "the file is truncated", path, offset=offset)
+        offset += n
+        return data
+
+    def ints(fmt: str, what: str, step=None):
+        return struct.unpack(endian + fmt, take(struct.calcsize(fmt), what, step))
+
+    while True:
+        start = offset
+        head = fh.read(8)
+        if not head:
+            return
+        offset += len(head)
+        if len(head) < 8:
+            raise FileFormatError(f"{path}: byte {start}: a frame header is cut off (the file is truncated)",
+                                  path, offset=start)
+        (step,) = struct.unpack(endian + "q", head)
+        revision = 1
+        if step < 0:  # since 2021 each frame opens with -len(magic), the magic, endian and revision
+            magic = take(-step, "the magic string") if -step < 64 else b""
+            if not magic.startswith(b"DUMP"):
+                raise FileFormatError(f"{path}: byte {start}: not a LAMMPS binary dump (magic {magic[:20]!r})",
+                                      path, offset=start)
+            raw = take(8, "the endian and revision flags")
+            endian = "<" if struct.unpack("<i", raw[:4])[0] == 1 else ">"
+            (revision,) = struct.unpack(endian + "i", raw[4:])
+            (step,) = ints("q", "the time step")
+        (n, triclinic) = ints("qi", "the row count", step)
+        if n < 0 or triclinic not in (0, 1):
+            raise FileFormatError(f"{path}: byte {start}: frame at step {step}: row count {n} or triclinic flag "
+                                  f"{triclinic} is not valid (corrupt, or a general triclinic box)", path, offset=start)
+        codes = ints("6i", "the boundary codes", step)
+        box = np.array(ints("6d", "the box bounds", step)).reshape(3, 2)
+        tilt = ints("3d", "the tilt factors", step) if triclinic else None
+        (width,) = ints("i", "the column count", step)
+        time = None
+        if revision >= 2:
+            (length,) = ints("i", "the unit style", step)
+            if length:
+                units = take(length, "the unit style", step).decode("ascii", "replace")
+            if take(1, "the time flag", step) != b"\0":
+                (time,) = ints("d", "the time", step)
+            (length,) = ints("i", "the column names", step)
+            columns = take(length, "the column names", step).decode("ascii", "replace").split()
+        if columns is None or len(columns) != width:
+            columns = [f"c{k + 1}" for k in range(width)]  # revision 1 files carry no names
+        (chunks,) = ints("i", "the chunk count", step)
+        parts = []
+        for _ in range(chunks):
+            at = offset
+            (count,) = ints("i", "a chunk's size", step)
+            if count < 0 or (width and count % width):
+                raise FileFormatError(f"{path}: byte {at}: frame at step {step}: a chunk of {count} values is "
+                                      f"not whole rows of {width} columns (corrupt file)", path, offset=at)
+            parts.append(np.frombuffer(take(8 * count, "a chunk of rows", step), dtype=endian + "f8"))
+        values = np.concatenate(parts) if len(parts) != 1 else parts[0]
+        if width == 0 or values.size != n * width:
+            raise FileFormatError(f"{path}: byte {start}: frame at step {step} holds {values.size} values where its "
+                                  f"header says {n} rows x {width} columns (corrupt file)", path, offset=start)
+        rows = values.reshape(n, width).astype(np.float64, copy=False)
+        table = {c: rows[:, k] for k, c in enumerate(columns)}
+        bounds = tuple(_BOUNDARY[codes[2 * d]] + _BOUNDARY[codes[2 * d + 1]] for d in range(3))
+        yield Frame(int(step), _frame_table(table, columns), box, bounds, tilt, time, units)

@@ -1,0 +1,41 @@
+from datetime import datetime
+
+import numpy as np
+import pytest
+
+from dempipe.io.dump import read_dump
+from dempipe.io.log import read_log
+
+
+@pytest.mark.engine
+def test_two_runs_with_a_changed_thermo_style(lammps_outputs):
+    log = read_log(lammps_outputs.log)
+    first, second = log.runs
+    assert list(first.thermo.columns) == ["Step", "Atoms", "KinEng"]
+    assert list(second.thermo.columns) == ["Step", "Time", "Atoms", "KinEng", "Press"]
+    assert first.thermo["Step"].tolist() == [0, 50, 100] and second.thermo["Step"].tolist() == [100, 150, 200]
+    assert first.thermo["Step"].dtype == np.int64
+    assert (first.procs, first.steps, first.atoms) == (2, 100, 192) and first.complete
+    assert second.loop_time_s > 0 and second.steps == 100
+    # the log agrees with the dumps: atoms after deletion and loss, time = step x 1e-3 s
+    frames = {f.timestep: f for f in read_dump(lammps_outputs.text)}
+    assert second.atoms == second.thermo["Atoms"].iloc[-1] == len(frames[200].atoms)
+    assert np.allclose(second.thermo["Time"], second.thermo["Step"] * 1e-3)
+    assert any(w.startswith("Lost atoms: original") for w in log.warnings) and log.errors == []
+    # "22 Jul 2025 - Update 4" is the version the engine reported (20250722)
+    date = datetime.strptime(log.version.split(" - ")[0], "%d %b %Y")
+    assert date.strftime("%Y%m%d") == str(lammps_outputs.lammps_version)
+    both = log.thermo
+    assert both["run"].tolist() == [0, 0, 0, 1, 1, 1] and both["Press"].isna().sum() == 3
+
+
+def test_log_cut_off_inside_a_run(tmp_path):
+    f = tmp_path / "log.lammps"
+    f.write_text("LAMMPS (22 Jul 2025 - Update 4)\nrun 100\n"
+                 "Per MPI rank memory allocation (min/avg/max) = 4.3 | 4.3 | 4.3 Mbytes\n"
+                 "   Step          Temp     \n         0   1.5\n"
+                 "WARNING: Something odd (src/thermo.cpp:1)\n        50   1.25\n       100   1.")
+    log = read_log(f)
+    (run,) = log.runs
+    assert not run.complete and run.thermo["Step"].tolist() == [0, 50, 100]
+    assert log.warnings == ["Something odd (src/thermo.cpp:1)"]
