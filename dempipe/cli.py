@@ -96,6 +96,35 @@ def show(scenario: str = typer.Argument(..., help="built-in scenario name or a s
 
 
 @app.command()
+def calibrate(material: str = typer.Argument(..., help="built-in material name or a material file"),
+              resolution: Optional[float] = typer.Option(None, "--resolution", help="minimum disk diameter of the lab specimens, m (default 5e-4)"),
+              budget: Optional[int] = typer.Option(None, "--budget", help="simulated tests at most (default 25)"),
+              tolerance: Optional[float] = typer.Option(None, "--tolerance", help="relative tolerance on UCS, E, nu, T (default 0.10)"),
+              angle_tolerance: Optional[float] = typer.Option(None, "--angle-tolerance", help="friction angle tolerance, degrees (default 5)"),
+              step: List[str] = typer.Option([], "--step", help="run only these steps (stiffness, tensile, ucs, friction; repeatable)"),
+              out: Optional[Path] = typer.Option(None, "--out", help="also write the calibrated material file here"),
+              np: int = typer.Option(1, "--np", help="MPI ranks per test"),
+              runs_dir: Path = typer.Option(Path("runs"), "--runs-dir", help="where run folders go"),
+              cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="specimen cache")):
+    """Fit a material's micro-parameters to its targets by simulated lab tests (seed 6.2, App. F);
+    prints every test (Table F-1's columns) and the final table; the last line is the folder."""
+    from .calibrate import calibrate as run_calibration, make_plan, summary_markdown, write_material
+    from .scenes import RunOptions
+
+    try:
+        plan = make_plan(min_diameter=resolution, budget=budget, tolerance=tolerance,
+                         angle_tolerance_deg=angle_tolerance, steps=tuple(step) or None)
+        opts = RunOptions(ranks=np, runs_dir=runs_dir, cache_dir=cache_dir)
+        result, mat, folder = run_calibration(material, plan, opts, echo=typer.echo)
+    except (InputError, SimulationError) as exc:
+        _fail(exc)
+    typer.echo(summary_markdown(result))
+    if out is not None:
+        typer.echo(f"calibrated material written to {write_material(mat, out, result)}")
+    typer.echo(str(folder))
+
+
+@app.command()
 def scenarios():
     """List the built-in scenarios, one line each."""
     import tomllib

@@ -1,0 +1,618 @@
+"""Automatic calibration of a material's micro-parameters to its target macro-properties
+(seed 3.5.3, 6.2 and Appendix F).
+
+The seed tunes by hand, in this order, going back and forth (40 tests for the medium concrete,
+Table F-1):
+
+1. stiffness: E and nu from a UCS test with bonds far too strong to break (seed 6.2 steps 1-2);
+2. tensile strength T from a direct tension test, by the bond tensile strength sigma_c;
+3. UCS from a UCS test, by the bond shear strength (cohesion) tau_c;
+4. the friction angle from confined tests (Mohr-Coulomb fit, Appendix B), by the contact
+   friction mu.
+
+Here each step is a one-dimensional root search by scipy's Brent method (`scipy.optimize.brentq`)
+once a bracket is found, and the steps repeat in rounds until every target is within tolerance
+of a full re-test or the budget of simulated tests is spent. Three exact properties of the
+model save tests:
+
+* at a fixed stiffness ratio, every stiffness scales E: after each stiffness test the modulus
+  is rescaled by E_target / E (the contact and bond moduli together, as the seed's Ec = Eb);
+* nu depends on kn/ks alone; the first guess of kn/ks comes from the hexagonal-lattice relation
+  nu = (R - 1) / (3 R + 1), R = kn/ks (exact for a regular 2D packing; the random packing
+  departs from it, which the search then corrects);
+* at fixed stiffness every strength scales the failure stresses: with sigma_c and tau_c both
+  multiplied by s, UCS and T are multiplied by s. So when no tau_c reaches the target UCS at
+  the measured T (the parallel bond's UCS/T ceiling, seed 3.5: "the UCS and tensile strength
+  cannot be tuned separately"), both strengths are scaled to the UCS and the T/UCS reached is
+  reported as a finding.
+
+Moduli E and nu are the linear-fit values (`analysis.lab`, method b). Every specimen is packed
+from the targets, not the micro-parameters (`scenes.specimen.packing_reference_kn`), so all
+trials test one arrangement of disks. Pure bookkeeping lives here; the tests run through
+`dempipe.runs.execute` like any other run, reused when a trial repeats.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+import pandas as pd
+import tomli_w
+from pydantic import Field, ValidationError
+from scipy.optimize import brentq
+
+from .components.base import Strict
+from .components.material import Material, load_material
+from .errors import InputError
+from .scenes import RunOptions
+
+PSI = 6894.757
+
+
+class CalibrationPlan(Strict):
+    """What a calibration tests on and how hard it tries (all SI)."""
+
+    min_diameter: float = Field(5e-4, gt=1e-5, le=0.05, description="resolution: minimum disk diameter of the lab specimens, m")
+    width: float = Field(0.01, gt=0, le=1, description="lab specimen width, m")
+    height: float = Field(0.02, gt=0, le=2, description="lab specimen height, m")
+    tolerance: float = Field(0.10, gt=0, lt=1, description="relative tolerance on UCS, E, nu and T, -")
+    angle_tolerance_deg: float = Field(5.0, gt=0, le=45, description="tolerance on the friction angle, degrees")
+    aim: float = Field(0.5, gt=0, le=1, description="each search stops within aim x tolerance, leaving room for the re-test, -")
+    budget: int = Field(25, ge=1, le=1000, description="simulated tests at most (a confined test counts one per pressure)")
+    rounds: int = Field(3, ge=1, le=20, description="passes through the steps at most")
+    pressures: list[float] = Field([0.0, 2000 * PSI], min_length=2, description="confining pressures of the friction step, Pa")
+    strong_factor: float = Field(100.0, ge=2, le=1e6, description="bond strengths x this in the stiffness step (no bond breaks), -")
+    stiffness_strain: float = Field(1.0, gt=0, le=20, description="stiffness-step strain limit / (target UCS / target E), -")
+    stiffness_ratio_bounds: tuple[float, float] = Field((1.0, 20.0), description="kn/ks searched within, -")
+    shear_ratio_bounds: tuple[float, float] = Field((0.25, 20.0), description="tau_c / sigma_c searched within, -")
+    friction_bounds: tuple[float, float] = Field((0.05, 2.0), description="contact friction searched within, -")
+    steps: tuple[str, ...] = Field(("stiffness", "tensile", "ucs", "friction"), description="steps to run, in the seed's order")
+
+    def model_post_init(self, __context) -> None:
+        bad = [s for s in self.steps if s not in STEPS]
+        if bad:
+            raise ValueError(f"steps: unknown {bad}; allowed: {list(STEPS)}")
+        if any(p < 0 for p in self.pressures):
+            raise ValueError(f"pressures: {self.pressures} holds a negative pressure; allowed >= 0 Pa")
+        for name in ("stiffness_ratio_bounds", "shear_ratio_bounds", "friction_bounds"):
+            lo, hi = getattr(self, name)
+            if not 0 < lo < hi:
+                raise ValueError(f"{name}: {(lo, hi)} must be 0 < low < high")
+
+
+STEPS = ("stiffness", "tensile", "ucs", "friction")
+
+
+@dataclass
+class Micro:
+    """The micro-parameters a calibration moves (seed Table F-1's orange columns)."""
+
+    modulus: float  # Pa, contact modulus Ec; the bond modulus keeps its ratio to it
+    stiffness_ratio: float  # kn/ks of the contact; the bond's keeps its ratio to it
+    tensile_strength: float  # Pa, bond sigma_c
+    shear_strength: float  # Pa, bond tau_c
+    friction: float  # contact mu
+
+    @classmethod
+    def of(cls, m: Material) -> "Micro":
+        return cls(m.contact.modulus, m.contact.stiffness_ratio, m.bond.tensile_strength,
+                   m.bond.shear_strength, m.contact.friction)
+
+
+def apply(base: Material, micro: Micro, strength_factor: float = 1.0) -> Material:
+    """The base material with these micro-parameters (bond modulus and kn/ks keep their ratios
+    to the contact's, as in the base)."""
+    m = base.model_copy(deep=True)
+    em = base.bond.modulus / base.contact.modulus
+    rm = base.bond.stiffness_ratio / base.contact.stiffness_ratio
+    m.contact.modulus = micro.modulus
+    m.bond.modulus = micro.modulus * em
+    m.contact.stiffness_ratio = micro.stiffness_ratio
+    m.bond.stiffness_ratio = micro.stiffness_ratio * rm
+    m.bond.tensile_strength = micro.tensile_strength * strength_factor
+    m.bond.shear_strength = micro.shear_strength * strength_factor
+    m.contact.friction = micro.friction
+    return m
+
+
+def hexagonal_poisson(ratio: float) -> float:
+    """nu of a regular hexagonal 2D packing with contact kn/ks = ratio: (R - 1) / (3 R + 1)."""
+    return (ratio - 1.0) / (3.0 * ratio + 1.0)
+
+
+def hexagonal_ratio(nu: float) -> float:
+    """kn/ks giving nu in a hexagonal packing (inverse of `hexagonal_poisson`; nu < 1/3)."""
+    nu = min(max(nu, -0.99), 0.333)
+    return (1.0 + nu) / (1.0 - 3.0 * nu)
+
+
+class Unreachable(Exception):
+    """The target lies outside what the parameter can give within its bounds."""
+
+
+class _Found(Exception):
+    def __init__(self, x):
+        self.x = x
+
+
+def root_search(residual: Callable[[float], float], x0: float, x1: float, lo: float, hi: float,
+                within: Callable[[float], bool], xtol: float, known: Optional[dict] = None) -> float:
+    """x with residual(x) ~ 0 on [lo, hi]: returns at the first evaluation that is `within`;
+    brackets the root from x0 and x1 by secant extrapolation (clipped to the bounds), then
+    scipy's Brent method. Raises Unreachable (with the best x) when the residual keeps its sign
+    up to a bound or stops shrinking. Evaluations are memoised (brentq re-asks its end points);
+    `known` holds residuals already measured, {x: residual}."""
+    memo: dict[float, float] = dict(known or {})
+
+    def f(x: float) -> float:
+        if x not in memo:
+            memo[x] = residual(x)
+        if within(memo[x]):
+            raise _Found(x)
+        return memo[x]
+
+    def best() -> float:
+        return min(memo, key=lambda x: abs(memo[x]))
+
+    clip = lambda x: min(max(x, lo), hi)
+    try:
+        a, fa = clip(x0), f(clip(x0))
+        b = clip(x1)
+        if b == a:
+            raise Unreachable(best())
+        fb = f(b)
+        while fa * fb > 0:
+            if abs(fb) >= abs(fa) or fb == fa:
+                raise Unreachable(best())
+            c = clip(b - fb * (b - a) / (fb - fa))
+            if c == b:
+                raise Unreachable(best())
+            a, fa, b, fb = b, fb, c, f(c)
+        return brentq(f, min(a, b), max(a, b), xtol=xtol, maxiter=50)
+    except _Found as hit:
+        return hit.x
+
+
+@dataclass
+class Calibration:
+    """One calibration: the plan, the state of the micro-parameters, and every test it ran."""
+
+    base: Material
+    plan: CalibrationPlan
+    folder: Path
+    options: RunOptions
+    echo: Callable[[str], None] = print
+    micro: Micro = None
+    rows: list[dict] = field(default_factory=list)
+    tests: int = 0
+    reused: int = 0
+    findings: list[str] = field(default_factory=list)
+    reached: dict = field(default_factory=dict)
+    strong_e_over_full: float = 1.0
+    t_unreachable: bool = False
+    verified: Optional[tuple] = None  # (micro, reached) of the last complete re-test
+    _strong: Optional[tuple] = None  # (E, modulus) of the last strong-bond test
+    t0: float = field(default_factory=time.time)
+
+    def __post_init__(self):
+        self.micro = self.micro or Micro.of(self.base)
+        (self.folder / "trials").mkdir(parents=True, exist_ok=True)
+
+    # -- targets -------------------------------------------------------------------------------
+    @property
+    def targets(self) -> dict:
+        t = self.base.targets
+        return {k: v for k, v in {"young": t.young, "poisson": t.poisson, "tensile": t.tensile,
+                                  "ucs": t.ucs, "friction_angle": t.friction_angle}.items() if v is not None}
+
+    def error(self, key: str, value: float) -> float:
+        """Relative error (angle: difference in degrees)."""
+        target = self.targets[key]
+        return value - target if key == "friction_angle" else value / target - 1.0
+
+    def within(self, key: str, value: float, fraction: float = 1.0) -> bool:
+        tol = self.plan.angle_tolerance_deg if key == "friction_angle" else self.plan.tolerance
+        return value is not None and math.isfinite(value) and abs(self.error(key, value)) <= fraction * tol
+
+    # -- running tests ---------------------------------------------------------------------------
+    def _material_file(self, material: Material) -> Path:
+        import hashlib
+
+        text = tomli_w.dumps(_drop_none(material.model_dump(mode="json")))
+        path = self.folder / "trials" / f"{material.name}-{hashlib.sha256(text.encode()).hexdigest()[:10]}.toml"
+        path.write_text(text)
+        return path
+
+    def _run(self, scenario: str, material: Material, extra: list[str], cost: int) -> dict:
+        from .runs import execute
+
+        overrides = [f"material={self._material_file(material)}", f"rock.min_diameter={self.plan.min_diameter!r}",
+                     f"rock.width={self.plan.width!r}", f"rock.height={self.plan.height!r}", *extra]
+        from .runs import resolve
+
+        res = resolve(scenario, overrides, self.options.templates)
+        from .runs import read_status
+
+        already = read_status(Path(self.options.runs_dir) / res.name)["state"] == "done" and not self.options.force
+        if not already and self.tests + cost > self.plan.budget:
+            raise BudgetSpent(f"the budget of {self.plan.budget} tests is spent ({self.tests} run)")
+        run = execute(scenario, overrides, self.options)
+        if run.reused:
+            self.reused += cost
+        else:
+            self.tests += cost
+        return dict(run.metrics, run_dir=str(run.path))
+
+    def _record(self, step: str, test: str, micro: Micro, factor: float, m: dict) -> None:
+        row = {
+            "order": len(self.rows) + 1, "step": step, "test": test,
+            "min_particle_size_mm": self.plan.min_diameter * 1e3,
+            "Ec_GPa": micro.modulus / 1e9, "krat": micro.stiffness_ratio,
+            "bond_tensile_MPa": micro.tensile_strength * factor / 1e6,
+            "bond_cohesion_MPa": micro.shear_strength * factor / 1e6, "friction": micro.friction,
+            "E_GPa": _get(m, "young_fit", 1e-9), "nu_percent": _get(m, "poisson_fit", 100.0),
+            "T_MPa": _get(m, "tensile_strength", 1e-6),
+            "UCS_MPa": _get(m, "ucs", 1e-6) if factor == 1.0 else None,  # strong bonds: no strength
+            "CCS_MPa": (max(m["peak_axial_stresses"]) / 1e6) if "peak_axial_stresses" in m else None,
+            "rock_friction_angle_deg": m.get("friction_angle_deg"),
+            "tests_so_far": self.tests, "elapsed_s": time.time() - self.t0, "run": Path(m["run_dir"]).name,
+        }
+        self.rows.append(row)
+        self.echo(_format_row(row))
+        self._save_table()
+
+    def ucs(self, step: str, micro: Micro, strong: bool = False) -> dict:
+        factor = self.plan.strong_factor if strong else 1.0
+        extra = []
+        if strong:
+            t = self.base.targets
+            e_ref = t.young or self.base.contact.modulus
+            extra.append(f"loading.strain_limit={self.plan.stiffness_strain * t.ucs / e_ref!r}")
+        m = self._run("ucs", apply(self.base, micro, factor), extra, 1)
+        self._record(step, "ucs-strong" if strong else "ucs", micro, factor, m)
+        return m
+
+    def tension(self, step: str, micro: Micro) -> dict:
+        m = self._run("tension", apply(self.base, micro), [], 1)
+        self._record(step, "tension", micro, 1.0, m)
+        return m
+
+    def ccs(self, step: str, micro: Micro) -> dict:
+        p = ",".join(repr(float(x)) for x in self.plan.pressures)
+        m = self._run("ccs", apply(self.base, micro), [f"confinement.pressures=[{p}]"], len(self.plan.pressures))
+        self._record(step, "ccs", micro, 1.0, m)
+        return m
+
+    # -- the steps -------------------------------------------------------------------------------
+    def step_stiffness(self) -> None:
+        """E and nu at high strength (seed 6.2 steps 1-2): root search on log(kn/ks) for nu;
+        the modulus follows E exactly after every test (E is proportional to it at fixed kn/ks).
+        The E aimed at is the target x (strong-bond E / full-test E) of the last re-test, since
+        bonds breaking before the peak soften the full test a little."""
+        tg = self.targets
+        if "young" not in tg and "poisson" not in tg:
+            return
+        nu_t = tg.get("poisson")
+        state = {}
+
+        def e_aim() -> float:
+            return tg.get("young", 0.0) * self.strong_e_over_full
+
+        def test(micro: Micro) -> dict:
+            m = self.ucs("stiffness", micro, strong=True)
+            self._strong = (m["young_fit"], micro.modulus)
+            state.update(nu=m["poisson_fit"], e_ok=(not e_aim()) or
+                         abs(m["young_fit"] / e_aim() - 1) <= self.plan.aim * self.plan.tolerance)
+            if e_aim():
+                micro.modulus *= e_aim() / m["young_fit"]
+            self.micro = micro
+            return m
+
+        def residual(log_r: float) -> float:
+            m = test(_with(self.micro, stiffness_ratio=math.exp(log_r)))
+            return (m["poisson_fit"] - nu_t) if nu_t is not None else 0.0
+
+        lo, hi = (math.log(b) for b in self.plan.stiffness_ratio_bounds)
+        x0 = math.log(self.micro.stiffness_ratio)
+        nu_ok = lambda r: nu_t is None or abs(r) <= self.plan.aim * self.plan.tolerance * nu_t
+        x = x0
+        r0 = residual(x0)
+        if not nu_ok(r0):
+            guess = hexagonal_ratio(nu_t) / hexagonal_ratio(state["nu"]) * self.micro.stiffness_ratio
+            try:
+                x = root_search(residual, x0, math.log(guess), lo, hi, lambda r: nu_ok(r) and state["e_ok"], xtol=0.01,
+                                known={x0: r0})
+            except Unreachable as exc:
+                x = exc.args[0]
+                self.findings.append(f"nu: kn/ks within {self.plan.stiffness_ratio_bounds} gives nu "
+                                     f"{state['nu']:.3f} at best, target {nu_t}")
+        if abs(math.log(self.micro.stiffness_ratio) - x) > 1e-12 or not state["e_ok"]:
+            test(_with(self.micro, stiffness_ratio=math.exp(x)))  # the kept kn/ks at the rescaled modulus
+
+    def step_tensile(self) -> None:
+        """T by the bond tensile strength (seed 6.2 step 3): root search on log(sigma_c)."""
+        if "tensile" not in self.targets or self.t_unreachable:
+            return
+        t_t = self.targets["tensile"]
+
+        def residual(log_s: float) -> float:
+            micro = _with(self.micro, tensile_strength=math.exp(log_s))
+            m = self.tension("tensile", micro)
+            self.micro = micro
+            self.reached["tensile"] = m["tensile_strength"]
+            return math.log(m["tensile_strength"] / t_t)
+
+        x0 = math.log(self.micro.tensile_strength)
+        lo, hi = x0 - math.log(100.0), x0 + math.log(100.0)
+        ok = lambda r: abs(math.exp(r) - 1) <= self.plan.aim * self.plan.tolerance
+        r0 = residual(x0)
+        if ok(r0):
+            return
+        try:
+            x = root_search(residual, x0, x0 - r0, lo, hi, ok, xtol=0.005, known={x0: r0})
+        except Unreachable as exc:
+            x = exc.args[0]
+            self.findings.append(f"T: sigma_c within x100 of its start does not reach {t_t:.4g} Pa")
+        self.micro.tensile_strength = math.exp(x)
+
+    def step_ucs(self) -> None:
+        """UCS by the bond cohesion (seed 6.2 step 4): root search on log(tau_c / sigma_c); where
+        no ratio within its bounds reaches the UCS, both strengths are scaled to it (exact) and
+        the T/UCS ratio reached is a finding."""
+        u_t = self.targets["ucs"]
+        last = {}
+
+        def residual(log_q: float) -> float:
+            micro = _with(self.micro, shear_strength=self.micro.tensile_strength * math.exp(log_q))
+            m = self.ucs("ucs", micro)
+            self.micro = micro
+            last.update(m)
+            return math.log(m["ucs"] / u_t)
+
+        lo, hi = (math.log(b) for b in self.plan.shear_ratio_bounds)
+        x0 = math.log(self.micro.shear_strength / self.micro.tensile_strength)
+        ok = lambda r: abs(math.exp(r) - 1) <= self.plan.aim * self.plan.tolerance
+        x0 = min(max(x0, lo), hi)
+        r0 = residual(x0)
+        if ok(r0):
+            return
+        try:
+            # UCS grows more slowly than tau_c: guess an exponent 1/2
+            root_search(residual, x0, x0 - 2.0 * r0, lo, hi, ok, xtol=0.01, known={x0: r0})
+        except Unreachable as exc:
+            best = exc.args[0]
+            micro = _with(self.micro, shear_strength=self.micro.tensile_strength * math.exp(best))
+            m = self.ucs("ucs", micro)  # reused: the best ratio was tested
+            s = u_t / m["ucs"]
+            self.micro = _with(micro, tensile_strength=micro.tensile_strength * s, shear_strength=micro.shear_strength * s)
+            m = self.ucs("ucs", self.micro)
+            self.findings.append(
+                f"UCS: tau_c/sigma_c within {self.plan.shear_ratio_bounds} does not reach UCS {u_t:.4g} Pa at the "
+                f"calibrated T; both bond strengths scaled x{s:.3g} to the UCS, T given up (the parallel "
+                "bond's UCS/T ceiling, seed 3.5)")
+            self.t_unreachable = True
+
+    def step_friction(self) -> None:
+        """Friction angle by the contact friction (seed 6.2 step 5): confined tests at the plan's
+        pressures, Mohr-Coulomb fit; root search on mu."""
+        if "friction_angle" not in self.targets:
+            return
+        phi_t = self.targets["friction_angle"]
+
+        def residual(mu: float) -> float:
+            micro = _with(self.micro, friction=mu)
+            m = self.ccs("friction", micro)
+            self.micro = micro
+            self.reached["friction_angle"] = m["friction_angle_deg"]
+            return m["friction_angle_deg"] - phi_t
+
+        lo, hi = self.plan.friction_bounds
+        x0 = min(max(self.micro.friction, lo), hi)
+        ok = lambda r: abs(r) <= self.plan.aim * self.plan.angle_tolerance_deg
+        r0 = residual(x0)
+        if ok(r0):
+            return
+        phi = r0 + phi_t
+        guess = x0 * math.tan(math.radians(phi_t)) / math.tan(math.radians(max(phi, 1.0)))
+        try:
+            mu = root_search(residual, x0, guess, lo, hi, ok, xtol=0.01, known={x0: r0})
+        except Unreachable as exc:
+            mu = exc.args[0]
+            self.findings.append(f"friction angle: contact friction within {self.plan.friction_bounds} gives "
+                                 f"at best {self.reached.get('friction_angle', float('nan')):.1f} deg, target {phi_t}")
+        self.micro.friction = mu
+
+    # -- verification and the loop -----------------------------------------------------------------
+    def verify(self) -> dict:
+        """A full re-test of every target with the current micro-parameters (reused where the
+        same test already ran): UCS test (UCS, E, nu), tension test (T), confined tests (angle)."""
+        m = self.ucs("verify", self.micro)
+        got = {"ucs": m["ucs"], "young": m["young_fit"], "poisson": m["poisson_fit"],
+               "young_half_peak": m["young_half_peak"], "poisson_half_peak": m["poisson_half_peak"]}
+        if self._strong is not None and m["young_fit"] > 0:
+            e_strong, modulus = self._strong  # the strong-bond E at the current modulus, by proportion
+            self.strong_e_over_full = e_strong * self.micro.modulus / modulus / m["young_fit"]
+        if "tensile" in self.targets and "tensile" in self.plan.steps:
+            got["tensile"] = self.tension("verify", self.micro)["tensile_strength"]
+        if "friction_angle" in self.targets and "friction" in self.plan.steps:
+            got["friction_angle"] = self.ccs("verify", self.micro)["friction_angle_deg"]
+        self.reached = got
+        self.verified = (_with(self.micro), dict(got))
+        return got
+
+    def run(self) -> dict:
+        steps = {"stiffness": self.step_stiffness, "tensile": self.step_tensile,
+                 "ucs": self.step_ucs, "friction": self.step_friction}
+        keys = {"stiffness": ("young", "poisson"), "tensile": ("tensile",), "ucs": ("ucs",),
+                "friction": ("friction_angle",)}
+        stop = "rounds done"
+        try:
+            for rnd in range(self.plan.rounds):
+                for name in self.plan.steps:
+                    off = [k for k in keys[name] if k in self.targets and not self.within(k, self.reached.get(k))]
+                    if rnd == 0 or off:
+                        steps[name]()
+                got = self.verify()
+                if all(self.within(k, got.get(k)) for k in self._checked()):
+                    stop = "every target within tolerance" + (" but T (given up: see findings)" if self.t_unreachable else "")
+                    break
+        except BudgetSpent as exc:
+            stop = str(exc)
+        return self.summary(stop)
+
+    def _checked(self) -> list[str]:
+        keys = {"stiffness": ("young", "poisson"), "tensile": ("tensile",), "ucs": ("ucs",),
+                "friction": ("friction_angle",)}
+        out = [k for s in self.plan.steps for k in keys[s] if k in self.targets]
+        if self.t_unreachable:
+            out = [k for k in out if k != "tensile"]
+        return out
+
+    def summary(self, stop: str) -> dict:
+        """The table of the last complete re-test: the material written is the one it tested
+        (changes made after it, cut short by the budget, are reported and dropped)."""
+        if self.verified is not None:
+            micro, reached = self.verified
+            if micro != self.micro:
+                self.findings.append("the budget ran out after the last re-test: the changes since are dropped")
+        else:
+            micro, reached = self.micro, {}
+            self.findings.append("no complete re-test within the budget: the material written is untested")
+        self.kept = micro
+        rows = []
+        for key in ("ucs", "young", "poisson", "tensile", "friction_angle"):
+            if key not in self.targets:
+                continue
+            got = reached.get(key)
+            rows.append({"property": key, "target": self.targets[key], "reached": got,
+                         "error": None if got is None else self.error(key, got),
+                         "within": bool(self.within(key, got))})
+        if "tensile" in reached and reached.get("ucs"):
+            ratio = reached["tensile"] / reached["ucs"]
+            self.findings.append(f"T/UCS reached {ratio:.3f}" + (
+                f" (target {self.targets['tensile'] / self.targets['ucs']:.3f})" if "tensile" in self.targets else ""))
+        out = {"material": self.base.name, "stop": stop, "tests": self.tests, "tests_reused": self.reused,
+               "wall_time_s": time.time() - self.t0, "table": rows, "findings": self.findings,
+               "micro": micro.__dict__, "plan": self.plan.model_dump(mode="json"),
+               "half_peak": {k: reached[k] for k in ("young_half_peak", "poisson_half_peak") if k in reached},
+               "verified": self.verified is not None}
+        (self.folder / "summary.json").write_text(json.dumps(out, indent=2))
+        (self.folder / "summary.md").write_text(summary_markdown(out))
+        return out
+
+    def _save_table(self) -> None:
+        df = pd.DataFrame(self.rows)
+        df.to_csv(self.folder / "iterations.csv", index=False)
+
+    def calibrated_material(self, result: dict) -> Material:
+        m = apply(self.base, self.kept)
+        m.calibrated = bool(result["verified"])
+        return m
+
+
+class BudgetSpent(Exception):
+    pass
+
+
+def _with(micro: Micro, **changes) -> Micro:
+    d = dict(micro.__dict__)
+    d.update(changes)
+    return Micro(**d)
+
+
+def _get(m: dict, key: str, scale: float):
+    v = m.get(key)
+    return None if v is None else v * scale
+
+
+def _drop_none(obj):
+    if isinstance(obj, dict):
+        return {k: _drop_none(v) for k, v in obj.items() if v is not None}
+    return obj
+
+
+UNITS = {"ucs": (1e-6, "MPa"), "young": (1e-9, "GPa"), "poisson": (1.0, "-"), "tensile": (1e-6, "MPa"),
+         "friction_angle": (1.0, "deg")}
+
+
+def summary_markdown(out: dict) -> str:
+    """The table the tool prints and saves: target, reached, error, runs, wall time."""
+    lines = [f"Calibration of `{out['material']}`: {out['tests']} simulated tests "
+             f"({out['tests_reused']} reused), {out['wall_time_s']:.0f} s; stopped: {out['stop']}.", "",
+             "| property | target | reached | error | within |", "|---|---|---|---|---|"]
+    for r in out["table"]:
+        s, unit = UNITS[r["property"]]
+        got = "-" if r["reached"] is None else f"{r['reached'] * s:.4g}"
+        if r["error"] is None:
+            err = "-"
+        elif r["property"] == "friction_angle":
+            err = f"{r['error']:+.1f} deg"
+        else:
+            err = f"{100 * r['error']:+.1f} %"
+        lines.append(f"| {r['property']} ({unit}) | {r['target'] * s:.4g} | {got} | {err} | {'yes' if r['within'] else 'no'} |")
+    for f in out["findings"]:
+        lines.append(f"\nFinding: {f}")
+    return "\n".join(lines) + "\n"
+
+
+def _format_row(row: dict) -> str:
+    def f(v, fmt):
+        return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
+
+    return (f"{row['order']:3d} {row['step']:9s} {row['test']:10s} Ec {f(row['Ec_GPa'], '7.3f')} GPa  krat {f(row['krat'], '5.2f')}"
+            f"  sigma_c {f(row['bond_tensile_MPa'], '8.3f')}  tau_c {f(row['bond_cohesion_MPa'], '8.3f')} MPa  mu {f(row['friction'], '4.2f')}"
+            f" | E {f(row['E_GPa'], '6.2f')} GPa  nu {f(row['nu_percent'], '5.1f')} %  T {f(row['T_MPa'], '6.2f')}"
+            f"  UCS {f(row['UCS_MPa'], '6.2f')} MPa  phi {f(row['rock_friction_angle_deg'], '5.1f')}  [{row['tests_so_far']} tests,"
+            f" {row['elapsed_s']:.0f} s]")
+
+
+def write_material(material: Material, path: Path, result: dict) -> Path:
+    """The calibrated material file, headed by what the calibration reached."""
+    head = [f"# {material.name}: calibrated by `dempipe calibrate` ({result['tests']} simulated tests, "
+            f"{result['wall_time_s']:.0f} s) at min_diameter {result['plan']['min_diameter']} m, "
+            f"specimen {result['plan']['width']} m x {result['plan']['height']} m; stopped: {result['stop']}."]
+    for r in result["table"]:
+        s, unit = UNITS[r["property"]]
+        got = "-" if r["reached"] is None else f"{r['reached'] * s:.4g}"
+        head.append(f"# {r['property']}: target {r['target'] * s:.4g} {unit}, reached {got} {unit}")
+    for f in result["findings"]:
+        head.append("# finding: " + f)
+    text = "\n".join(head) + "\n" + tomli_w.dumps(_drop_none(material.model_dump(mode="json")))
+    Material.model_validate(__import__("tomllib").loads(text))  # what we write must load
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+    return path
+
+
+def calibrate(material_ref: str, plan: CalibrationPlan, options: RunOptions, folder: Optional[Path] = None,
+              echo: Callable[[str], None] = print) -> tuple[dict, Material, Path]:
+    """Calibrate a material; returns the summary, the calibrated material and the folder holding
+    iterations.csv, summary.md/json and the calibrated material file."""
+    base = load_material(material_ref)
+    if base.targets.young is None and base.targets.poisson is None and "stiffness" in plan.steps:
+        raise InputError(f"material {base.name}: the stiffness step needs targets.young or targets.poisson")
+    if folder is None:
+        folder = Path(options.runs_dir) / f"calibrate-{base.name}-{time.strftime('%Y%m%dT%H%M%S')}"
+    cal = Calibration(base, plan, Path(folder), options, echo=echo)
+    echo(f"calibrating {base.name} at min_diameter {plan.min_diameter} m, budget {plan.budget} tests; folder {folder}")
+    result = cal.run()
+    material = cal.calibrated_material(result)
+    write_material(material, Path(folder) / f"{base.name}.toml", result)
+    return result, material, Path(folder)
+
+
+def make_plan(**fields) -> CalibrationPlan:
+    """A validated plan; InputError naming the field on bad input."""
+    try:
+        return CalibrationPlan(**{k: v for k, v in fields.items() if v is not None})
+    except ValidationError as exc:
+        from .scenario import format_validation_error
+
+        raise InputError(format_validation_error(exc, where="calibrate")) from None

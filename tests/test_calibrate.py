@@ -1,0 +1,121 @@
+import math
+import tomllib
+
+import pandas as pd
+import pytest
+
+from dempipe.calibrate import (CalibrationPlan, Micro, Unreachable, apply, calibrate, hexagonal_poisson,
+                               hexagonal_ratio, make_plan, root_search, summary_markdown)
+from dempipe.components.material import Material, load_material
+from dempipe.errors import InputError
+from dempipe.scenes import RunOptions
+
+
+def counted(fn):
+    calls = []
+
+    def wrapped(x):
+        calls.append(x)
+        return fn(x)
+    return wrapped, calls
+
+
+def test_root_search_finds_a_power_law_root_in_few_evaluations():
+    # a property growing like parameter^0.6 (UCS against cohesion): residual log(value / target)
+    target = 48.9
+    f, calls = counted(lambda x: 0.6 * x + math.log(7.0) - math.log(target))
+    x = root_search(f, 0.0, 1.0, -10, 10, lambda r: abs(math.exp(r) - 1) <= 0.05, xtol=1e-3)
+    assert abs(math.exp(f(x)) - 1) <= 0.05
+    assert len(calls) <= 5
+
+
+def test_root_search_stops_at_the_first_evaluation_within_tolerance():
+    f, calls = counted(lambda x: x - 1.0)
+    assert root_search(f, 0.0, 0.98, -5, 5, lambda r: abs(r) < 0.05, xtol=1e-6) == 0.98
+    assert len(calls) == 2
+
+
+def test_root_search_reports_a_target_out_of_reach_with_the_best_point():
+    # a friction angle that saturates at 35 degrees while the target is 59
+    f, calls = counted(lambda mu: 35.0 * (1 - math.exp(-3 * mu)) - 59.0)
+    with pytest.raises(Unreachable) as exc:
+        root_search(f, 0.5, 1.0, 0.05, 2.0, lambda r: abs(r) < 2.5, xtol=0.01)
+    best = exc.value.args[0]
+    assert best == max(calls)  # the largest friction tried came closest
+    assert len(calls) <= 4
+
+
+def test_root_search_brackets_a_non_linear_monotone_residual():
+    f, calls = counted(lambda x: math.tanh(x - 3.0) * 0.2)
+    x = root_search(f, 0.0, 0.5, -10, 10, lambda r: abs(r) < 1e-3, xtol=1e-4)
+    assert abs(x - 3.0) < 0.01
+
+
+def test_hexagonal_poisson_and_its_inverse():
+    assert hexagonal_poisson(1.0) == 0.0
+    assert hexagonal_poisson(2.5) == pytest.approx(1.5 / 8.5)
+    for nu in (0.1, 0.2, 0.25, 0.3):
+        assert hexagonal_poisson(hexagonal_ratio(nu)) == pytest.approx(nu)
+
+
+def test_apply_keeps_the_bond_to_contact_ratios():
+    base = load_material("medium").model_copy(deep=True)
+    base.bond.modulus = 2 * base.contact.modulus
+    m = apply(base, Micro(10e9, 4.0, 5e6, 7e6, 0.8), strength_factor=3.0)
+    assert m.bond.modulus == pytest.approx(20e9)
+    assert m.bond.stiffness_ratio / m.contact.stiffness_ratio == pytest.approx(base.bond.stiffness_ratio / base.contact.stiffness_ratio)
+    assert (m.bond.tensile_strength, m.bond.shear_strength, m.contact.friction) == (15e6, 21e6, 0.8)
+    assert base.contact.modulus != 10e9  # the base is not changed
+
+
+@pytest.mark.parametrize("fields, where", [
+    ({"pressures": [0.0, -1e6]}, "pressures"),
+    ({"steps": ("stiffness", "dance")}, "steps"),
+    ({"budget": 0}, "budget"),
+    ({"tolerance": 1.5}, "tolerance"),
+    ({"friction_bounds": (2.0, 0.5)}, "friction_bounds"),
+])
+def test_bad_plans_are_refused_naming_the_field(fields, where):
+    with pytest.raises(InputError, match=where):
+        make_plan(**fields)
+
+
+def test_summary_table_has_target_reached_error():
+    out = {"material": "m", "tests": 3, "tests_reused": 0, "wall_time_s": 12.0, "stop": "budget",
+           "findings": ["T/UCS reached 0.5"],
+           "table": [{"property": "ucs", "target": 48.9e6, "reached": 45e6, "error": 45 / 48.9 - 1, "within": True},
+                     {"property": "friction_angle", "target": 59, "reached": 30.0, "error": -29.0, "within": False}]}
+    text = summary_markdown(out)
+    assert "| ucs (MPa) | 48.9 | 45 | -8.0 % | yes |" in text
+    assert "| friction_angle (deg) | 59 | 30 | -29.0 deg | no |" in text
+
+
+@pytest.mark.engine
+def test_stiffness_step_reaches_young_and_poisson_within_a_small_budget(tmp_path, cache_dir):
+    """A real calibration at a coarse resolution, the stiffness step alone, three tests at most:
+    the material starts with its modulus 40 % too low; E is proportional to the modulus, so the
+    second strong-bond test lands on the target, and the full re-test is within tolerance."""
+    base = load_material("medium").model_dump(mode="json")
+    base["name"] = "soft-start"
+    base["contact"]["modulus"] = base["bond"]["modulus"] = 0.6 * base["targets"]["young"]
+    base["targets"]["young"] = 25e9
+    del base["targets"]["poisson"]
+    import tomli_w
+
+    path = tmp_path / "soft-start.toml"
+    path.write_text(tomli_w.dumps(base))
+    plan = CalibrationPlan(min_diameter=1e-3, budget=3, steps=("stiffness",), rounds=1)
+    result, material, folder = calibrate(str(path), plan, RunOptions(runs_dir=tmp_path / "runs", cache_dir=cache_dir),
+                                         folder=tmp_path / "cal", echo=lambda s: None)
+    assert result["tests"] <= 3
+    rows = pd.read_csv(folder / "iterations.csv")
+    assert {"Ec_GPa", "krat", "bond_tensile_MPa", "bond_cohesion_MPa", "E_GPa", "nu_percent", "T_MPa",
+            "UCS_MPa", "CCS_MPa", "rock_friction_angle_deg"} <= set(rows.columns)
+    strong = rows[rows.test == "ucs-strong"]
+    assert len(strong) == 2 and abs(strong.E_GPa.iloc[0] / 25.0 - 1) > 0.2
+    assert strong.E_GPa.iloc[1] == pytest.approx(25.0, rel=0.02)  # E proportional to the modulus
+    young = next(r for r in result["table"] if r["property"] == "young")
+    assert young["within"] and result["verified"]
+    saved = Material.model_validate(tomllib.loads((folder / "soft-start.toml").read_text()))
+    assert saved.contact.modulus == pytest.approx(material.contact.modulus)
+    assert (folder / "summary.md").read_text().count("|") > 10
