@@ -134,6 +134,25 @@ def _progress(follower: LogFollower, proc: subprocess.Popen, label: str) -> None
             time.sleep(0.25)
 
 
+# LAMMPS's messages when a run goes unstable, and what they mean for a DEM deck
+_CAUSES = (
+    ("Lost atoms", "disks left the box: the run blew up (time step, stiffness or a load too high)"),
+    ("Bond atoms", "a bonded disk moved beyond the ghost cutoff in one step: the run blew up "
+                   "(time step too long for the stiffest spring?)"),
+    ("Non-numeric", "positions became NaN: the run blew up"),
+    ("Out of range atoms", "disks moved beyond the neighbour bins: the run blew up"),
+    ("Fix halt condition", "a blow-up check in the deck stopped the run"),
+)
+
+
+def explain(message: str) -> str:
+    """LAMMPS's message, with what it means when it is one of the instability errors."""
+    for key, cause in _CAUSES:
+        if key in message:
+            return f"{message} [{cause}]"
+    return message
+
+
 def last_error_line(log: Path) -> Optional[str]:
     if not log.exists():
         return None
@@ -180,10 +199,13 @@ def run_deck(run_dir: Path, deck: str, styles: Iterable[tuple[str, str]], ranks:
     err_file, done_file = run_dir / ERROR_FILE, run_dir / DONE_FILE
     if err_file.exists():
         info = json.loads(err_file.read_text())
-        raise SimulationError(f"LAMMPS failed: {info['message']} (log: {log})", run_dir=run_dir, log_path=log)
+        raise SimulationError(f"LAMMPS failed: {explain(info['message'])} (log: {log})", run_dir=run_dir,
+                              log_path=log)
     if rc != 0 or not done_file.exists():
-        line = last_error_line(log)
+        # an error on another rank than 0 aborts MPI: its message is in engine.out, not in the log
+        line = last_error_line(log) or last_error_line(run_dir / "engine.out")
         tail = (run_dir / "engine.out").read_text(errors="replace").strip().splitlines()[-5:]
         msg = line or (" | ".join(tail) if tail else f"exit code {rc}")
-        raise SimulationError(f"LAMMPS failed (exit code {rc}): {msg} (log: {log})", run_dir=run_dir, log_path=log)
+        raise SimulationError(f"LAMMPS failed (exit code {rc}): {explain(msg)} (log: {log})", run_dir=run_dir,
+                              log_path=log)
     return json.loads(done_file.read_text())

@@ -26,6 +26,10 @@ class RunSettings(Strict):
     templates: Optional[PathText] = Field(
         None, description="folder searched before the built-in templates (a partial of the same name overrides it)"
     )
+    unstable_timestep_ok: bool = Field(
+        False, description="run even with a time step above the stability limit (dempipe.components.timestep); "
+        "the run then fails with its reason if it blows up"
+    )
 
 
 class ScenarioBase(Strict):

@@ -41,13 +41,23 @@ class Study(Strict):
 
 
 class Output(Strict):
-    series_interval: float = Field(2e-6, gt=0, le=1, description="time between series samples, s")
-    dump_interval: float = Field(1e-3, gt=0, le=10, description="time between particle dumps, s")
+    series_interval: float = Field(
+        2e-6, gt=0, le=1, description="time between series samples, s: the sampling rate 1/interval must stay "
+        "well above the frequencies analysed (see README, 'Sampling')"
+    )
+    dump_interval: float = Field(1e-3, ge=0, le=10, description="time between particle dumps, s (0: no dump)")
     stop_before_wall: float = Field(0.005, ge=0, le=1, description="the cut ends this far before the right wall, m")
     density_scale: float = Field(
         1.0, ge=1, le=1e6, description="rock density multiplier, -: a speed knob (dt ~ sqrt), changes inertia"
     )
-    dt_safety: float = Field(0.15, gt=0, le=1, description="time step / sqrt(m_min / k_max), -")
+    dt_safety: float = Field(
+        0.15, gt=0, le=1, description="time step / the natural time min(sqrt(m_min / k_max), sqrt(I_min / "
+        "k_rot_max)), -; above 0.5 (the stability limit, dempipe.components.timestep) it is refused"
+    )
+    timestep: Optional[float] = Field(
+        None, gt=0, le=1e-3, description="time step, s, instead of dt_safety x the natural time; above the "
+        "stability limit it is refused unless run.unstable_timestep_ok"
+    )
     ke_limit_factor: float = Field(
         100.0, gt=0, description="fail when the rock's kinetic energy exceeds this x the cutter's, -"
     )
@@ -80,6 +90,11 @@ class CuttingScenario(SpecimenScenario):
             )
         if w - self.output.stop_before_wall <= x0:
             raise ValueError("output.stop_before_wall: the cut would end before it starts")
+        if self.cutter.control == "depth" and self.cutter.depth >= self.cutter.height():
+            raise ValueError(
+                f"cutter.depth = {self.cutter.depth} m buries the cutter: its face is only "
+                f"{self.cutter.height():.4g} m high (cutter.length x cos(back_rake_deg)); allowed: less"
+            )
         return self
 
 
@@ -119,8 +134,7 @@ class CuttingScene(Scene):
         kc = cut.contact_stiffness_factor * kn
         kw = sc.container.wall_stiffness_factor * kn
         rho = material.density * out.density_scale
-        step = bonded_rock_timestep(out.dt_safety, rho, rock.min_diameter, material.contact, sctx["bond"],
-                                    extra={"wall kn": kw, "cutter kn": kc})
+        step = cutting_timestep(sc, material, sctx["bond"])
         d_cut = cutter_disk_diameter(sc)
         x0 = start_x(sc)
         y0 = rock.height - (cut.depth if cut.control == "depth" else cut.start_depth)
@@ -158,7 +172,7 @@ class CuttingScene(Scene):
             "bhp": {"pressure": sc.bottom_hole.pressure, "right_side": sc.bottom_hole.right_side,
                     "col_width": col_width, "row_height": row_height},
             "steps": steps, "series_every": series_every,
-            "dump_every": max(1, round(out.dump_interval / step.dt)),
+            "dump_every": max(1, round(out.dump_interval / step.dt)) if out.dump_interval > 0 else 0,
             "ke_limit": out.ke_limit_factor * 0.5 * cut.mass * cut.vx ** 2,
         }
         if sc.bottom_hole.pressure > 0:
@@ -194,6 +208,7 @@ class CuttingScene(Scene):
         except ValueError as exc:
             raise SimulationError(f"cutting: no drilling metrics: {exc}") from None
         check_cut(metrics)
+        check_not_buried(series, start["surface_y"], sc.cutter.height())
         metrics.update({
             "surface_y_m": start["surface_y"], "steps": end["steps"], "disks_left": end["atoms"],
             "removed_area_total_m2": float(series["removed_area"].iloc[-1]),
@@ -245,6 +260,42 @@ def read_series(run_dir: Path):
     if len(series) < 10 or not np.isfinite(series.to_numpy()).all():
         raise SimulationError("cutting: the series is too short or holds NaN/inf (see cutting_series.txt)")
     return series
+
+
+def cutting_timestep(sc, material, bond: dict):
+    """The cut's time step (dempipe.components.timestep): the smallest rock disk (at the scaled
+    density) against every stiffness of the scene: contacts, bonds, walls and the cutter's contact
+    (x contact_stiffness_factor); the damping layer only makes its disks heavier. A set
+    output.timestep replaces dt_safety; either is refused above the stability limit unless
+    run.unstable_timestep_ok."""
+    out, kn = sc.output, material.contact.kn
+    rho = material.density * out.density_scale
+    layer = sc.damping_layer
+    notes = (f"damping layer: density x{layer.density_factor:g}: heavier disks, not the smallest mass"
+             if layer.enabled else "damping layer: off",
+             "cutter: a rigid body far heavier than a disk; its contact stiffness is the one that counts")
+    step = bonded_rock_timestep(
+        out.dt_safety, rho, sc.rock.min_diameter, material.contact, bond,
+        extra={"wall kn": sc.container.wall_stiffness_factor * kn,
+               "cutter kn": sc.cutter.contact_stiffness_factor * kn},
+        mass_note=f"rock disk d_min {sc.rock.min_diameter:.4g} m at {rho:.6g} kg/m^3 "
+                  f"(density x{out.density_scale:g})", extra_notes=notes)
+    field = "output.dt_safety"
+    if out.timestep is not None:
+        step, field = step.with_user_timestep(out.timestep, "output.timestep"), "output.timestep"
+    step.check_stable(field, sc.run.unstable_timestep_ok)
+    return step
+
+
+def check_not_buried(series, surface_y: float, face_height: float) -> None:
+    """A cutter whose edge went deeper than its face is high had rock over its top: a line of
+    disks has no back, so the forces and the depth of cut are no longer a cut's (seed 4.2.2)."""
+    deepest = float(surface_y - series["y"].min())
+    if deepest >= face_height:
+        raise SimulationError(
+            f"cutting: the cutter was buried: its edge went {deepest:.4g} m below the surface, deeper than "
+            f"its face is high ({face_height:.4g} m); lower cutter.wob or lengthen cutter.length"
+        )
 
 
 def check_cut(m: dict) -> None:

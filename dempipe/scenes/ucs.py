@@ -56,6 +56,7 @@ def lab_context(sc, material, templates, load, extra_stiffness: dict, gauge_leng
     sctx = spec.extra["context"]
     step = bonded_rock_timestep(load.dt_safety, material.density, sc.rock.min_diameter, material.contact,
                                 sctx["bond"], extra=extra_stiffness)
+    step.check_stable("loading.dt_safety", sc.run.unstable_timestep_ok)
     ramp_time = load.ramp_strain * gauge_length / speed
     strain_per_step = 2 * speed * step.dt / gauge_length
     sample_every = max(1, round(load.sample_strain / strain_per_step))
