@@ -138,6 +138,7 @@ def moduli_linear_fit(
     k_sigma: float = 3.0,
     n_nodes: int = 80,
     n_eval: int = 400,
+    loaded_fraction: float = 0.05,
 ) -> ElasticModuli:
     """E and nu from a straight line over the linear part of the pre-peak curve, found automatically.
 
@@ -146,7 +147,10 @@ def moduli_linear_fit(
 
     Rule (longest window whose fit stays within a noise band, everywhere):
 
-    1. Only the loading branch, start to peak stress, is searched.  Strain and
+    1. Only the loading branch, start to peak stress, is searched, and only from
+       where the stress first reaches ``loaded_fraction`` of the peak: before that
+       the platens are still closing on the specimen, a flat stretch that is
+       perfectly straight but is no modulus.  Strain and
        stress are scaled to [0, 1] by the pre-peak strain range and the peak.
     2. Candidate windows [A, B] have ends on ``n_nodes`` evenly spaced sample
        indices and span at least ``min_span`` of the pre-peak strain range.
@@ -190,7 +194,8 @@ def moduli_linear_fit(
     cs = lambda v: np.concatenate(([0.0], np.cumsum(v)))  # noqa: E731
     S1, Sx, Sy, Sxx, Sxy = cs(np.ones(m)), cs(es), cs(ss), cs(es * es), cs(es * ss)
     A, B = np.meshgrid(nodes, nodes, indexing="ij")
-    ok = (B - A >= 4) & (es[B] - es[A] >= min_span)
+    first_loaded = int(np.argmax(ss >= loaded_fraction))
+    ok = (B - A >= 4) & (es[B] - es[A] >= min_span) & (A >= first_loaded)
     A, B = A[ok], B[ok]
     if A.size == 0:
         raise ValueError("pre-peak curve too short for the requested min_span")

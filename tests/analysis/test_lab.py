@@ -100,3 +100,20 @@ def test_bad_input_raises():
         lab.moduli_at_half_peak([0, 1, 2], [0, 1])
     with pytest.raises(ValueError):
         lab.moduli_at_half_peak([0, 1, 2], [0, 1, 2], kind="chord")
+
+
+@pytest.mark.parametrize("n", [60, 400])
+def test_linear_fit_skips_the_unloaded_start(n):
+    """Platens closing on the specimen: zero stress over the first fifth of the strain (a
+    perfectly straight, flat stretch), then a loaded curve whose line carries a 1 % waviness, so
+    no window of it passes as linear (as a real 54-sample UCS curve did not). The fit must still
+    measure the loaded line, not fall back to the flat start (it returned E = 0 before)."""
+    eps, sig, lat, et, el, sig_peak = synthetic_curve(noise=0.0, seed=1, n=n)
+    sig = sig + 0.01 * sig_peak * np.sin(2 * np.pi * eps / 5e-4)
+    gap = 0.25 * eps.max()
+    shifted = np.concatenate([np.linspace(0, gap, n // 4, endpoint=False), gap + eps])
+    stress = np.concatenate([np.zeros(n // 4), sig])
+    lateral = np.concatenate([np.zeros(n // 4), lat])
+    r = lab.moduli_linear_fit(shifted, stress, lateral)
+    assert r.E_Pa == pytest.approx(E_TRUE, rel=0.02)
+    assert r.strain_start > gap
