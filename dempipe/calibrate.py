@@ -268,13 +268,18 @@ class Calibration:
         self.echo(_format_row(row))
         self._save_table()
 
+    @property
+    def peak_strain(self) -> float:
+        """The target UCS / target E: the strain scale of the compression tests."""
+        t = self.base.targets
+        return t.ucs / (t.young or self.base.contact.modulus)
+
     def ucs(self, step: str, micro: Micro, strong: bool = False) -> dict:
         factor = self.plan.strong_factor if strong else 1.0
-        extra = []
+        # ~150 samples up to the target peak strain: enough for the automatic linear fit
+        extra = [f"loading.sample_strain={self.peak_strain / 150!r}"]
         if strong:
-            t = self.base.targets
-            e_ref = t.young or self.base.contact.modulus
-            extra.append(f"loading.strain_limit={self.plan.stiffness_strain * t.ucs / e_ref!r}")
+            extra.append(f"loading.strain_limit={self.plan.stiffness_strain * self.peak_strain!r}")
         m = self._run("ucs", apply(self.base, micro, factor), extra, 1)
         self._record(step, "ucs-strong" if strong else "ucs", micro, factor, m)
         return m
@@ -286,7 +291,8 @@ class Calibration:
 
     def ccs(self, step: str, micro: Micro) -> dict:
         p = ",".join(repr(float(x)) for x in self.plan.pressures)
-        m = self._run("ccs", apply(self.base, micro), [f"confinement.pressures=[{p}]"], len(self.plan.pressures))
+        m = self._run("ccs", apply(self.base, micro), [f"confinement.pressures=[{p}]",
+                      f"loading.sample_strain={self.peak_strain / 150!r}"], len(self.plan.pressures))
         self._record(step, "ccs", micro, 1.0, m)
         return m
 
