@@ -30,6 +30,7 @@ FixDemBondState::FixDemBondState(LAMMPS *lmp, int narg, char **arg) :
   nbreak[0] = nbreak[1] = nbreak[2] = 0;
 
   restart_peratom = 1;
+  restart_global = 1;    // the break counts go on across a restart
   create_attribute = 1;
   maxexchange = maxbond * stride;
   vector_flag = 1;
@@ -157,6 +158,26 @@ void FixDemBondState::set_record_file(const std::string &path, const std::string
 {
   record_file = path;
   record_columns = columns;
+}
+
+void FixDemBondState::write_restart(FILE *fp)
+{
+  // called on every rank (the counts are summed); rank 0 writes
+  double mine[3], all[3];
+  for (int k = 0; k < 3; k++) mine[k] = static_cast<double>(nbreak[k]);
+  MPI_Allreduce(mine, all, 3, MPI_DOUBLE, MPI_SUM, world);
+  if (comm->me == 0) {
+    int size = 3 * sizeof(double);
+    std::fwrite(&size, sizeof(int), 1, fp);
+    std::fwrite(all, sizeof(double), 3, fp);
+  }
+}
+
+void FixDemBondState::restart(char *buf)
+{
+  // every rank reads the totals; rank 0 carries them on, so the sums stay right
+  auto *all = reinterpret_cast<double *>(buf);
+  for (int k = 0; k < 3; k++) nbreak[k] = comm->me == 0 ? static_cast<bigint>(all[k]) : 0;
 }
 
 double FixDemBondState::compute_vector(int n)

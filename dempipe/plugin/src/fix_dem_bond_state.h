@@ -21,6 +21,8 @@ class FixDemBondState : public Fix {
   ~FixDemBondState() override;
   int setmask() override;
   void post_run() override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
   double compute_vector(int) override;
   double memory_usage() override;
 
