@@ -602,8 +602,13 @@ def calibrate(material_ref: str, plan: CalibrationPlan, options: RunOptions, fol
     """Calibrate a material; returns the summary, the calibrated material and the folder holding
     iterations.csv, summary.md/json and the calibrated material file."""
     base = load_material(material_ref)
-    if base.targets.young is None and base.targets.poisson is None and "stiffness" in plan.steps:
-        raise InputError(f"material {base.name}: the stiffness step needs targets.young or targets.poisson")
+    t = base.targets
+    needs = {"stiffness": t.young is not None or t.poisson is not None, "tensile": t.tensile is not None,
+             "ucs": True, "friction": t.friction_angle is not None}
+    skipped = [s for s in plan.steps if not needs[s]]
+    if skipped:  # a material without a target keeps that micro-parameter as it is (Carthage: stiffness)
+        echo(f"no target for step(s) {', '.join(skipped)}: their micro-parameters are kept")
+        plan = plan.model_copy(update={"steps": tuple(s for s in plan.steps if needs[s])})
     if folder is None:
         folder = Path(options.runs_dir) / f"calibrate-{base.name}-{time.strftime('%Y%m%dT%H%M%S')}"
     cal = Calibration(base, plan, Path(folder), options, echo=echo)
