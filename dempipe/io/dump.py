@@ -25,6 +25,8 @@ dump (`benchmarks/readers.py`) that is several times faster than a parser in Pyt
 from __future__ import annotations
 
 import io
+import mmap
+import os
 import struct
 import warnings
 import zlib
@@ -98,38 +100,42 @@ class _Gunzip(io.RawIOBase):
     drops what it had decompressed, so partial reads would lose the last complete frames)."""
 
     def __init__(self, raw: BinaryIO):
-        self.raw, self.pending, self.cut = raw, b"", False
+        self.raw, self.pending = raw, b""
         self.z = zlib.decompressobj(wbits=31)
 
     def readable(self) -> bool:
         return True
 
-    def peek(self, n: int) -> bytes:
-        while len(self.pending) < n and self._more():
-            pass
-        return self.pending
-
-    def _more(self) -> bool:
+    def _more(self) -> Optional[bytes]:
+        """The next decompressed piece (maybe empty), None at the end of the compressed file."""
         data = self.raw.read(1 << 22)
         if not data:
-            if not self.z.eof and (self.pending or self.z.unconsumed_tail):
-                self.cut = True
-            return False
-        out = self.z.decompress(data)
+            return None
+        out = [self.z.decompress(data)]
         while self.z.eof and self.z.unused_data:  # concatenated gzip members
             rest = self.z.unused_data
             self.z = zlib.decompressobj(wbits=31)
-            out += self.z.decompress(rest)
-        self.pending += out
-        return True
+            out.append(self.z.decompress(rest))
+        return b"".join(out)
+
+    def peek(self, n: int) -> bytes:
+        if len(self.pending) < n:
+            head = self.read(n)  # leaves what follows it in pending
+            self.pending = head + self.pending
+        return self.pending
 
     def read(self, n: int = -1) -> bytes:
-        while (n < 0 or len(self.pending) < n) and self._more():
-            pass
-        if n < 0:
-            n = len(self.pending)
-        out, self.pending = self.pending[:n], self.pending[n:]
-        return out
+        parts, size = [self.pending], len(self.pending)
+        while n < 0 or size < n:
+            piece = self._more()
+            if piece is None:
+                break
+            parts.append(piece)
+            size += len(piece)
+        data = b"".join(parts)
+        cut = n >= 0 and len(data) > n
+        self.pending = data[n:] if cut else b""
+        return data[:n] if cut else data
 
 
 # ---------------------------------------------------------------------------------------------
@@ -137,7 +143,19 @@ class _Gunzip(io.RawIOBase):
 
 
 def _text_frames(path: Path, fh: BinaryIO) -> Iterator[Frame]:
-    buf, pos, line, eof, units = b"", 0, 1, False, None
+    if isinstance(fh, io.BufferedReader) and os.fstat(fh.fileno()).st_size:
+        # a plain file is mapped, not read: a frame's rows are then copied once, into polars
+        mapped = mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ)
+        try:
+            yield from _text_frames_in(path, fh, mapped, True)
+        finally:
+            mapped.close()
+        return
+    yield from _text_frames_in(path, fh, b"", False)
+
+
+def _text_frames_in(path: Path, fh: BinaryIO, buf, eof: bool) -> Iterator[Frame]:
+    pos, line, units = 0, 1, None
 
     def more() -> bool:
         nonlocal buf, pos, eof
@@ -158,7 +176,7 @@ def _text_frames(path: Path, fh: BinaryIO) -> Iterator[Frame]:
             if more():
                 continue
         if head_end < 0:
-            if buf[pos:].strip():
+            if buf[pos:pos + 4096].strip():
                 _text_damage(path, buf, pos, line, None)
             return
         if data_end < 0:
@@ -167,16 +185,17 @@ def _text_frames(path: Path, fh: BinaryIO) -> Iterator[Frame]:
         step, n, box, bounds, tilt, time, units, columns = _parse_header(path, header, line, units)
         rows = buf[head_end:data_end]
         first_row = line + len(header)
-        complete = rows.count(b"\n")
         cut = bool(rows) and not rows.endswith(b"\n")  # LAMMPS ends every row with a newline
-        if complete + cut != n or cut:
+        table = {} if cut else _parse_rows(path, rows, columns, first_row)
+        got = len(next(iter(table.values()))) if table else 0
+        if cut or got != n:
+            complete = rows.count(b"\n")
             at = first_row + min(complete, n)
             if data_end == len(buf) and complete <= n:
                 raise FileFormatError(f"{path}: line {at}: frame at step {step} is cut off after {complete} of its {n} "
                                       "rows: the file is truncated", path, at)
             raise FileFormatError(f"{path}: line {at}: frame at step {step} has {complete + cut} rows where its "
                                   f"header says {n}", path, at)
-        table = _parse_rows(path, rows, columns, first_row)
         yield Frame(step, _frame_table(table, columns), box, bounds, tilt, time, units)
         line = first_row + n
         pos = data_end
@@ -190,7 +209,7 @@ def _find_rows_header(buf: bytes, pos: int) -> int:
         end = buf.find(b"\n", i)
         if end < 0:
             return -1
-        if buf.startswith(b"ITEM: ATOMS", i) or buf.startswith(b"ITEM: ENTRIES", i):
+        if buf[i:i + 11] == b"ITEM: ATOMS" or buf[i:i + 13] == b"ITEM: ENTRIES":
             return end + 1
         i = end + 1
     return i  # no such line: _parse_header names what is there
@@ -261,7 +280,9 @@ def _parse_rows(path: Path, rows: bytes, columns: list[str], first_row: int) -> 
     try:
         table = pl.read_csv(rows, separator=" ", has_header=False, new_columns=columns,
                             schema={c: pl.Float64 for c in columns}, truncate_ragged_lines=ragged)
-        return {c: table.get_column(c).to_numpy() for c in columns}
+        series = [table.get_column(c) for c in columns]
+        if not any(v.null_count() for v in series):  # a short row gives nulls
+            return {c: v.to_numpy() for c, v in zip(columns, series)}
     except Exception:  # noqa: BLE001 - any failure: the careful path below finds or reads the row
         pass
     _check_rows(path, rows, columns, first_row)
@@ -317,7 +338,7 @@ def _frame_table(table: dict[str, np.ndarray], columns: list[str]) -> pd.DataFra
 
 def _text_damage(path: Path, buf: bytes, pos: int, line: int, step) -> None:
     """Raise for a tail that is not a complete frame: a header cut off or not a dump at all."""
-    tail = buf[pos:].decode("ascii", "replace")
+    tail = buf[pos:pos + 200].decode("ascii", "replace")
     first = tail.split("\n", 1)[0]
     if first.startswith("ITEM:"):
         raise FileFormatError(f"{path}: line {line}: the last frame's header is cut off "

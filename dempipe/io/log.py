@@ -6,6 +6,7 @@
     log.version                 # "22 Jul 2025 - Update 4"
     log.runs[0].thermo          # DataFrame, the columns of that run's thermo_style (Step, Atoms, ...)
     log.runs[-1].loop_time_s    # "Loop time of ..." (None while the run is going or was cut off)
+    log.runs[-1].breakdown      # {"Pair": s, "Neigh": s, "Comm": s, "Output": s, ...}, avg over ranks
     log.thermo                  # all runs' rows in one DataFrame, a `run` column first
     log.warnings, log.errors    # the text of each WARNING / ERROR line, in order
 
@@ -33,6 +34,7 @@ INTEGER_KEYWORDS = frozenset({"Step", "Elapsed", "Elaplong", "Atoms", "Bonds", "
 _LOOP = re.compile(r"Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _VERSION = re.compile(r"^LAMMPS \((.+)\)\s*$")
 _WALL = re.compile(r"^Total wall time: (\d+):(\d+):(\d+)")
+_SECTION = re.compile(r"^(\w+)\s*\|\s*\S*\s*\|\s*(\S+)\s*\|")  # "Pair | min | avg | max |..."
 
 
 @dataclass
@@ -45,7 +47,7 @@ class Run:
     steps: Optional[int] = None
     atoms: Optional[int] = None
     line: int = 0  # the log line of the thermo header
-
+    breakdown: dict[str, float] = field(default_factory=dict)  # "MPI task timing breakdown", avg s
     @property
     def complete(self) -> bool:
         return self.loop_time_s is not None
@@ -117,6 +119,12 @@ def read_log(path: str | Path) -> Log:
             tokens = text.split()
             if len(tokens) == len(header) and _numeric(tokens):
                 rows.append(tokens)
+            continue
+        if log.runs and (m := _SECTION.match(text)) and m.group(1) != "Section":
+            try:
+                log.runs[-1].breakdown[m.group(1)] = float(m.group(2))
+            except ValueError:
+                pass
             continue
         if m := _WALL.match(text):
             log.wall_time_s = int(m.group(1)) * 3600 + int(m.group(2)) * 60 + int(m.group(3))

@@ -17,6 +17,8 @@ def test_two_runs_with_a_changed_thermo_style(lammps_outputs):
     assert first.thermo["Step"].dtype == np.int64
     assert (first.procs, first.steps, first.atoms) == (2, 100, 192) and first.complete
     assert second.loop_time_s > 0 and second.steps == 100
+    assert set(second.breakdown) >= {"Pair", "Neigh", "Comm", "Output", "Modify", "Other"}
+    assert sum(second.breakdown.values()) == pytest.approx(second.loop_time_s, rel=0.05, abs=1e-4)
     # the log agrees with the dumps: atoms after deletion and loss, time = step x 1e-3 s
     frames = {f.timestep: f for f in read_dump(lammps_outputs.text)}
     assert second.atoms == second.thermo["Atoms"].iloc[-1] == len(frames[200].atoms)

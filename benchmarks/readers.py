@@ -1,0 +1,158 @@
+"""Dump readers: dempipe's (text, gzipped text, binary) against pandas and MDAnalysis.
+
+A real LAMMPS run writes the dump: 40,000 disks on a square lattice with random velocities
+(granular contacts, 2D), 50 frames of the columns id type x y z vx vy radius fx fy, once per
+dump kind (none, text, gzipped text, binary) so the wall time of each run says what writing that
+kind costs LAMMPS (its "Output" section of the timing breakdown too). Then each reader reads all
+frames, best of REPEATS, one after the other. Usage:
+python benchmarks/readers.py [REPEATS]   (default 2)
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from dempipe import engine
+from dempipe.io.dump import read_dump
+from dempipe.io.log import read_log
+
+COLUMNS = "id type x y z vx vy radius fx fy"
+FRAMES, EVERY = 50, 2
+DECK = """\
+units           si
+dimension       2
+atom_style      sphere
+boundary        p p p
+comm_modify     vel yes
+lattice         sq 1.0
+region          box block 0 200 0 200 -0.5 0.5
+create_box      1 box
+create_atoms    1 box
+set             type 1 diameter 1.0 density 1000
+velocity        all create 1e24 4928 dist gaussian
+pair_style      granular
+pair_coeff      * * hooke 1e5 0.5 tangential linear_nohistory 1.0 0.5
+fix             integrate all nve/sphere
+fix             plane all enforce2d
+timestep        1e-3
+thermo          {last}
+{dump}
+run             {last}
+"""
+
+
+def write_dumps(work: Path) -> dict[str, dict]:
+    """One run per dump kind; wall time (s), LAMMPS's Output time (s) and the file of each."""
+    out = {}
+    for kind, name in (("none", None), ("text", "dump.txt"), ("gz", "dump.txt.gz"), ("binary", "dump.bin")):
+        folder = work / kind
+        folder.mkdir()
+        dump = f"dump            d all custom {EVERY} {name} {COLUMNS}" if name else ""
+        (folder / "in.lammps").write_text(DECK.format(dump=dump, last=EVERY * (FRAMES - 1)))
+        t0 = time.perf_counter()
+        engine.run_deck(folder, "in.lammps", [("pair", "granular")])
+        wall = time.perf_counter() - t0
+        run = read_log(folder / "log.lammps").runs[-1]
+        out[kind] = {"wall_s": wall, "output_s": run.breakdown.get("Output", float("nan")),
+                     "file": folder / name if name else None}
+    return out
+
+
+def pandas_per_frame(path: Path) -> int:
+    """What a user does with pandas: find each frame's rows, read_csv them (C engine)."""
+    import pandas as pd
+
+    data = path.read_bytes()
+    frames, pos = 0, 0
+    while (start := data.find(b"ITEM: ATOMS", pos)) >= 0:
+        names = data[start:data.find(b"\n", start)].split()[2:]
+        begin = data.find(b"\n", start) + 1
+        end = data.find(b"ITEM:", begin)
+        end = len(data) if end < 0 else end
+        pd.read_csv(io.BytesIO(data[begin:end]), sep=" ", header=None, names=[n.decode() for n in names])
+        frames, pos = frames + 1, end
+    return frames
+
+
+def mdanalysis(path: Path) -> int:
+    import MDAnalysis as mda
+
+    u = mda.Universe(str(path), format="LAMMPSDUMP")
+    for _ in u.trajectory:
+        u.atoms.positions.sum()
+    return u.trajectory.n_frames
+
+
+def best_of(repeats: int, fn, path: Path):
+    times, frames = [], 0
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        frames = fn(path)
+        times.append(time.perf_counter() - t0)
+    return min(times), frames
+
+
+def machine() -> str:
+    model = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    return (f"{platform.machine()}, nproc {os.cpu_count()}, {model}, Python {platform.python_version()}, "
+            f"load average {load:.1f} at the start")
+
+
+def main(argv: list[str]) -> None:
+    repeats = int(argv[0]) if argv else 2
+    work = Path(tempfile.mkdtemp(prefix="dempipe-readers-"))
+    where = machine()
+    written = write_dumps(work)
+    text = written["text"]["file"]
+    mb = {k: v["file"].stat().st_size / 1e6 for k, v in written.items() if v["file"]}
+    cases = [("dempipe read_dump", "text", lambda p: len(read_dump(p))),
+             ("dempipe read_dump", "gz", lambda p: len(read_dump(p))),
+             ("dempipe read_dump", "binary", lambda p: len(read_dump(p))),
+             ("pandas read_csv per frame", "text", pandas_per_frame)]
+    try:
+        import MDAnalysis  # noqa: F401
+
+        cases.append(("MDAnalysis LAMMPSDUMP", "text", mdanalysis))
+    except ImportError:
+        print("MDAnalysis not installed: its row is left out", file=sys.stderr)
+    rows = []
+    for reader, kind, fn in cases:
+        seconds, frames = best_of(repeats, fn, written[kind]["file"])
+        if frames != FRAMES:
+            raise SystemExit(f"{reader} read {frames} frames of {written[kind]['file']}, expected {FRAMES}")
+        rows.append((reader, kind, mb[kind], seconds, mb[kind] / seconds, mb["text"] / seconds, frames / seconds))
+    none = written["none"]["wall_s"]
+    print(f"machine: {where}")
+    print(f"dump: 40,000 disks x {FRAMES} frames, columns {COLUMNS}; text {mb['text']:.0f} MB, "
+          f"gz {mb['gz']:.0f} MB, binary {mb['binary']:.0f} MB")
+    print()
+    print("| LAMMPS run writing | wall (s) | wall - no dump (s) | LAMMPS Output section (s) |")
+    print("|---|---|---|---|")
+    for kind in ("none", "text", "gz", "binary"):
+        w = written[kind]
+        print(f"| {kind} | {w['wall_s']:.2f} | {w['wall_s'] - none:.2f} | {w['output_s']:.2f} |")
+    print()
+    print(f"| reader | file | file MB | best of {repeats} (s) | MB/s of the file | MB/s of the text | frames/s |")
+    print("|---|---|---|---|---|---|---|")
+    for reader, kind, size, s, rate, text_rate, fps in rows:
+        print(f"| {reader} | {kind} | {size:.0f} | {s:.2f} | {rate:.0f} | {text_rate:.0f} | {fps:.0f} |")
+    shutil.rmtree(work, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
