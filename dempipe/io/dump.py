@@ -8,11 +8,12 @@
     frames = read_dump(path, partial=True)                    # a damaged file: the frames before the damage
 
 The kind of file is found from its content, not its name: gzip by its magic bytes, then text (it
-starts with ``ITEM:``) or LAMMPS's binary dump (what ``dump custom`` writes to a ``*.bin`` file).
-Every frame is read whatever its atom count (cleaning deletes disks between frames); rows are
-sorted by ``id`` where the dump has one (a `dump local` keeps LAMMPS's order); the columns
-``id type mol proc procp1 ix iy iz id1 id2`` come as int64, every other one as float64 (a text
-column that is not a number, such as ``element``, stays a string).
+starts with ``ITEM:``) or LAMMPS's binary dump (what ``dump custom`` writes to a ``*.bin`` file;
+`dump local` has no binary form). Every frame is read whatever its atom count (cleaning deletes
+disks between frames); rows are sorted by ``id`` where the dump has one (a `dump local` keeps
+LAMMPS's order); the columns ``id type mol proc procp1 ix iy iz`` and `dump local`'s ``index id1
+id2`` come as int64, every other one as float64 (a text column that is not a number, such as
+``element``, stays a string).
 
 A truncated or corrupt file raises `dempipe.errors.FileFormatError` (a ValueError) naming the file
 and the line (text) or the byte offset (binary) where it goes wrong; with ``partial=True`` the
@@ -39,7 +40,7 @@ import pandas as pd
 
 from ..errors import FileFormatError
 
-INTEGER_COLUMNS = frozenset({"id", "type", "mol", "proc", "procp1", "ix", "iy", "iz", "id1", "id2"})
+INTEGER_COLUMNS = frozenset({"id", "type", "mol", "proc", "procp1", "ix", "iy", "iz", "id1", "id2", "index"})
 _CHUNK = 1 << 25  # bytes read at a time: many frames per read, bounded memory for huge files
 _BOUNDARY = "pfsm"  # LAMMPS's boundary codes 0..3 in a binary dump
 
@@ -251,7 +252,7 @@ def _parse_header(path: Path, lines: list[str], line0: int, units):
     if box.shape not in ((3, 2), (3, 3)) or flags[:1] == ["abc"]:
         raise FileFormatError(f"{path}: line {at}: BOX BOUNDS of an orthogonal or restricted triclinic box expected, "
                               f"got {' '.join(flags)!r} with {values!r}", path, at)
-    tilt = tuple(box[:, 2]) if box.shape[1] == 3 else None
+    tilt = tuple(float(v) for v in box[:, 2]) if box.shape[1] == 3 else None
     bounds = tuple((flags[-3:] if len(flags) >= 3 else ["pp", "pp", "pp"]))
     columns = items.get("ATOMS", items.get("ENTRIES"))[1]
     return step, n, box[:, :2].copy(), bounds, tilt, time, units, columns
