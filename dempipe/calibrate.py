@@ -276,8 +276,7 @@ class Calibration:
 
     def ucs(self, step: str, micro: Micro, strong: bool = False) -> dict:
         factor = self.plan.strong_factor if strong else 1.0
-        # ~150 samples up to the target peak strain: enough for the automatic linear fit
-        extra = [f"loading.sample_strain={self.peak_strain / 150!r}"]
+        extra = []
         if strong:
             extra.append(f"loading.strain_limit={self.plan.stiffness_strain * self.peak_strain!r}")
         m = self._run("ucs", apply(self.base, micro, factor), extra, 1)
@@ -291,8 +290,7 @@ class Calibration:
 
     def ccs(self, step: str, micro: Micro) -> dict:
         p = ",".join(repr(float(x)) for x in self.plan.pressures)
-        m = self._run("ccs", apply(self.base, micro), [f"confinement.pressures=[{p}]",
-                      f"loading.sample_strain={self.peak_strain / 150!r}"], len(self.plan.pressures))
+        m = self._run("ccs", apply(self.base, micro), [f"confinement.pressures=[{p}]"], len(self.plan.pressures))
         self._record(step, "ccs", micro, 1.0, m)
         return m
 

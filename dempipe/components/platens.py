@@ -26,7 +26,7 @@ class Loading(Strict):
     wall_stiffness_factor: float = Field(1.1, gt=0, le=1000, description="platen kn / disk kn (seed 4.2.2: 1.1), -")
     local_damping: float = Field(0.7, ge=0, lt=1, description="local (Cundall) damping, -")
     dt_safety: float = Field(0.15, gt=0, le=1, description="time step / sqrt(m_min / k_max), -")
-    sample_strain: float = Field(2e-5, gt=0, le=0.01, description="axial strain between series samples, -")
+    sample_strain: float = Field(5e-6, gt=0, le=0.01, description="axial strain between series samples, - (5e-6: ~250 samples to a 48.9 MPa / 39 GPa peak, enough for the automatic linear fit)")
     seat_stress: float = Field(
         0.0, ge=0, le=1e10, description="seating: axial stress above the confining pressure the platens servo to "
         "before loading, Pa (0: a UCS test loads from first contact); strains count from the seated state"
