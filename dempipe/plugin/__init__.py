@@ -117,7 +117,8 @@ def plugin_path(build: bool = True, root: Optional[Path] = None, quiet: bool = F
     """The path of the built plugin (built now if it is not in the cache and `build`).
 
     Raises PluginUnavailable when it cannot be built, or when the path is not one a deck can
-    carry (characters outside SAFE_PATH: move the cache with $DEMPIPE_CACHE)."""
+    carry (characters outside SAFE_PATH: move the cache with $DEMPIPE_CACHE). The deck's header
+    (`_header.j2`) asks for it through `dempipe.render.plugin_for` when the material needs it."""
     cxx = compiler()
     root = Path(root) if root is not None else cache_root()
     folder = (root / "plugin" / build_key(cxx)).absolute()

@@ -180,6 +180,7 @@ void BondDemParallel::compute(int eflag, int vflag)
   int nbroken = 0;
   double r0max = r0_max;
 
+  double *sv = state->bond_values(bondlist, nbondlist);
   for (int n = 0; n < nbondlist; n++) {
     const int type = bondlist[n][2];
     if (type <= 0) continue;
@@ -187,21 +188,24 @@ void BondDemParallel::compute(int eflag, int vflag)
     // compute in atom-ID order: ranks holding either copy then get identical numbers
     const int a = tag[i1] < tag[i2] ? i1 : i2;
     const int b = a == i1 ? i2 : i1;
-
-    double *s = state->find(i1, tag[i2], -1);
-    const bool fresh = (s == nullptr);
-    if (fresh) s = state->create(i1, tag[i2], -1);
+    double *s = sv + n * NSTATE;
+    const bool fresh = state->fresh(n);
 
     const double dx = x[b][0] - x[a][0], dy = x[b][1] - x[a][1];
     const double L = std::sqrt(dx * dx + dy * dy);
-    if (fresh) s[R0] = L;
+    if (fresh) {
+      s[R0] = L;    // the bond's reference state: as it is when first seen
+      state->set_initialised(n);
+    }
     if (s[R0] > r0max) r0max = s[R0];
-    const double nx = dx / L, ny = dy / L;
+    const double inv_L = 1.0 / L;
+    const double nx = dx * inv_L, ny = dy * inv_L;
     const double tx = -ny, ty = nx;
     const double ra = radius[a], rb = radius[b];
     const double la = ra + 0.5 * (L - ra - rb), lb = L - la;
 
     const double R = lambda[type] * (ra < rb ? ra : rb);
+    const double inv_R = 1.0 / R;
     const double area = 2.0 * R;
     const double inertia = 8.0 * R * R * R / 12.0;
 
@@ -213,9 +217,10 @@ void BondDemParallel::compute(int eflag, int vflag)
     s[FS] -= ks[type] * area * vs * inc;
     s[MOM] -= kn[type] * inertia * (omega[b][2] - omega[a][2]) * inc;
 
-    const double sigma = fn / area + std::fabs(s[MOM]) * R / inertia;
-    const double tau = std::fabs(s[FS]) / area;
-    const double sigma_n = -fn / area;
+    // 1/A = 0.5/R and R/I = 1.5/R^2 (divisions are the slow part of this loop)
+    const double sigma_n = -0.5 * fn * inv_R;
+    const double sigma = -sigma_n + 1.5 * std::fabs(s[MOM]) * inv_R * inv_R;
+    const double tau = 0.5 * std::fabs(s[FS]) * inv_R;
     int mode = 0;
     if (sigma >= sigma_c[type])
       mode = 1;
@@ -232,16 +237,8 @@ void BondDemParallel::compute(int eflag, int vflag)
       }
       bondlist[n][2] = 0;
       break_bond(n, i1, i2);
+      state->forget(n);
       continue;
-    }
-
-    if (!newton_bond && i2 < nlocal) {
-      // the other copy of this bond lives on i2 (newton_bond off stores bonds on both atoms)
-      double *s2 = state->find(i2, tag[i1], -1);
-      if (!s2) s2 = state->create(i2, tag[i1], -1);
-      s2[R0] = s[R0];
-      s2[FS] = s[FS];
-      s2[MOM] = s[MOM];
     }
 
     const double fsn = s[FS] - gamma_s[type] * vs;
@@ -280,7 +277,7 @@ void BondDemParallel::compute(int eflag, int vflag)
 
 void BondDemParallel::break_bond(int /*n*/, int i1, int i2)
 {
-  // remove the bond from the bond list of each local endpoint and forget its state
+  // remove the bond from the bond list of each local endpoint (its state: FixDemBondState::forget)
   const int nlocal = atom->nlocal;
   tagint *tag = atom->tag;
   const int ends[2] = {i1, i2};
@@ -297,7 +294,6 @@ void BondDemParallel::break_bond(int /*n*/, int i1, int i2)
         break;
       }
     }
-    state->clear(i, partner);
   }
 }
 
@@ -308,8 +304,10 @@ double BondDemParallel::single(int type, double rsq, int i, int j, double &fforc
   if (type <= 0 || !state) return 0.0;
   const int loc = i < atom->nlocal ? i : j;
   const int oth = loc == i ? j : i;
-  const double *s = state->find(loc, atom->tag[oth], -1);
-  if (!s) return 0.0;
+  state->sync();    // the atoms' copies are current only after a sync
+  const int k = state->slot_of(loc, atom->tag[oth]);
+  if (k < 0) return 0.0;
+  const double *s = state->values(loc, k);
   const double L = std::sqrt(rsq);
   const double R = lambda[type] * std::fmin(atom->radius[i], atom->radius[j]);
   const double fn = kn[type] * 2.0 * R * (L - s[R0]);

@@ -1,10 +1,12 @@
-/* dempipe: per-bond state of the dem/* bond styles (see fix_dem_bond_state.h). */
+/* dempipe: per-bond state of the dem bond styles (dem/parallel, ...) (see fix_dem_bond_state.h). */
 #include "fix_dem_bond_state.h"
 
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
 #include "memory.h"
+#include "force.h"
+#include "neighbor.h"
 #include "update.h"
 #include "utils.h"
 
@@ -18,7 +20,8 @@ using namespace LAMMPS_NS;
 static constexpr int kRecordFields = 9;
 
 FixDemBondState::FixDemBondState(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), store(nullptr), file_started(false)
+    Fix(lmp, narg, arg), store(nullptr), dirty(false), list_valid(false), list_ncalls(-1),
+    list_ptr(nullptr), list_n(-1), file_started(false)
 {
   if (narg != 4) error->all(FLERR, "fix dem/bond/state: expected one argument, NVALUES");
   nvalues = utils::inumeric(FLERR, arg[3], false, lmp);
@@ -63,28 +66,36 @@ void FixDemBondState::grow_arrays(int nmax)
 
 void FixDemBondState::copy_arrays(int i, int j, int /*delflag*/)
 {
+  sync();
+  list_valid = false;    // atoms are being renumbered
   std::memcpy(store[j], store[i], sizeof(double) * maxbond * stride);
 }
 
 void FixDemBondState::set_arrays(int i)
 {
+  sync();
+  list_valid = false;    // an atom was added
   std::memset(store[i], 0, sizeof(double) * maxbond * stride);
 }
 
 int FixDemBondState::pack_exchange(int i, double *buf)
 {
+  sync();
   std::memcpy(buf, store[i], sizeof(double) * maxbond * stride);
   return maxbond * stride;
 }
 
 int FixDemBondState::unpack_exchange(int nlocal, double *buf)
 {
+  sync();
+  list_valid = false;
   std::memcpy(store[nlocal], buf, sizeof(double) * maxbond * stride);
   return maxbond * stride;
 }
 
 int FixDemBondState::pack_restart(int i, double *buf)
 {
+  sync();
   const int n = maxbond * stride;
   buf[0] = n + 1;    // LAMMPS's convention: the first value is this fix's count, itself included
   std::memcpy(buf + 1, store[i], sizeof(double) * n);
@@ -113,11 +124,10 @@ int FixDemBondState::maxsize_restart()
   return maxbond * stride + 1;
 }
 
-double *FixDemBondState::create(int i, tagint partner, int hint)
+int FixDemBondState::create(int i, tagint partner)
 {
   double *row = store[i];
   int slot = -1;
-  if (hint >= 0 && hint < maxbond && row[hint * stride] == 0.0) slot = hint;
   for (int k = 0; k < maxbond && slot < 0; k++)
     if (row[k * stride] == 0.0) slot = k;
   if (slot < 0) {
@@ -133,7 +143,7 @@ double *FixDemBondState::create(int i, tagint partner, int hint)
   if (slot < 0) error->one(FLERR, "fix dem/bond/state: no free bond slot on atom {}", atom->tag[i]);
   std::memset(row + slot * stride, 0, sizeof(double) * stride);
   row[slot * stride] = static_cast<double>(partner);
-  return row + slot * stride + 1;
+  return slot;
 }
 
 void FixDemBondState::clear(int i, tagint partner)
@@ -189,6 +199,7 @@ double FixDemBondState::compute_vector(int n)
 
 void FixDemBondState::post_run()
 {
+  sync();    // between runs commands may move, delete or write atoms
   if (record_file.empty()) return;
   // gather this run's break records on rank 0 and append them to the file
   int mine = static_cast<int>(records.size());
@@ -225,4 +236,81 @@ double FixDemBondState::memory_usage()
 {
   return static_cast<double>(atom->nmax) * maxbond * stride * sizeof(double) +
       records.capacity() * sizeof(double);
+}
+
+double *FixDemBondState::bond_values(int **bondlist, int nbondlist)
+{
+  if (!list_valid || neighbor->ncalls != list_ncalls || bondlist != list_ptr || nbondlist != list_n) {
+    sync();    // the old list's indices are still right: no atom has moved since (see callbacks)
+    gather(bondlist, nbondlist);
+  }
+  dirty = true;    // the caller updates them
+  return bvalues.data();
+}
+
+void FixDemBondState::gather(int **bondlist, int nbondlist)
+{
+  const int nlocal = atom->nlocal;
+  const tagint *tag = atom->tag;
+  const bool both = !force->newton_bond;    // newton_bond off: each bond is on both atoms
+  entries.resize(nbondlist);
+  bvalues.assign(static_cast<size_t>(nbondlist) * nvalues, 0.0);
+  for (int n = 0; n < nbondlist; n++) {
+    Entry &e = entries[n];
+    e.i1 = bondlist[n][0];
+    e.i2 = bondlist[n][1];
+    e.t1 = tag[e.i1];
+    e.t2 = tag[e.i2];
+    e.alive = bondlist[n][2] > 0;
+    e.k1 = e.k2 = -1;
+    e.fresh = false;
+    if (!e.alive) continue;
+    e.k1 = slot_of(e.i1, e.t2);
+    if (e.k1 < 0) {
+      e.k1 = create(e.i1, e.t2);
+      e.fresh = true;
+    } else {
+      std::memcpy(&bvalues[static_cast<size_t>(n) * nvalues], values(e.i1, e.k1), sizeof(double) * nvalues);
+    }
+    if (both && e.i2 < nlocal) {
+      e.k2 = slot_of(e.i2, e.t1);
+      if (e.k2 < 0) e.k2 = create(e.i2, e.t1);
+    }
+  }
+  list_valid = true;
+  list_ncalls = neighbor->ncalls;
+  list_ptr = bondlist;
+  list_n = nbondlist;
+  dirty = false;
+}
+
+void FixDemBondState::scatter()
+{
+  const tagint *tag = atom->tag;
+  const int n = static_cast<int>(entries.size());
+  for (int k = 0; k < n; k++) {
+    const Entry &e = entries[k];
+    if (!e.alive || e.fresh) continue;
+    if (tag[e.i1] != e.t1 || (e.k2 >= 0 && tag[e.i2] != e.t2))
+      error->one(FLERR, "fix dem/bond/state: bond list out of step with the atoms (bond {}-{})", e.t1, e.t2);
+    const double *v = &bvalues[static_cast<size_t>(k) * nvalues];
+    std::memcpy(values(e.i1, e.k1), v, sizeof(double) * nvalues);
+    if (e.k2 >= 0) std::memcpy(values(e.i2, e.k2), v, sizeof(double) * nvalues);
+  }
+}
+
+void FixDemBondState::sync()
+{
+  if (!dirty) return;
+  if (list_valid) scatter();
+  dirty = false;
+}
+
+void FixDemBondState::forget(int n)
+{
+  Entry &e = entries[n];
+  e.alive = false;
+  const int nlocal = atom->nlocal;
+  if (e.i1 < nlocal) clear(e.i1, e.t2);
+  if (e.i2 < nlocal) clear(e.i2, e.t1);
 }

@@ -1,4 +1,4 @@
-/* dempipe: per-bond state of the dem/* bond styles, kept in per-atom arrays.
+/* dempipe: per-bond state of the dem bond styles (dem/parallel, ...), kept in per-atom arrays.
 
    Every bond of a local atom may own a slot of NVALUES doubles, found by the partner's atom ID
    (so the slots survive bond-list compaction by delete_atoms and bond breaks). The arrays move
@@ -36,21 +36,28 @@ class FixDemBondState : public Fix {
   int size_restart(int) override;
   int maxsize_restart() override;
 
-  // the state of local atom i's bond with atom ID `partner`, or nullptr if it has none
-  double *find(int i, tagint partner, int hint) const
+  // The state of the bond list's entries, contiguous and in list order: gathered from the atoms'
+  // slots when the list was rebuilt, handed back to them (scatter) before any atom data moves
+  // (exchange, sort, deletion), is written, or is read by single(). Returns nvalues doubles per
+  // entry; fresh(n) says entry n's bond had no state yet (the bond style initialises it).
+  double *bond_values(int **bondlist, int nbondlist);
+  bool fresh(int n) const { return entries[n].fresh; }
+  void set_initialised(int n) { entries[n].fresh = false; }
+  // entry n's bond broke: forget it in the list and on the local atoms
+  void forget(int n);
+  // scatter now if the list holds newer values than the atoms
+  void sync();
+
+  // the slot (0..maxbond-1) of local atom i's bond with atom ID `partner`, or -1
+  int slot_of(int i, tagint partner) const
   {
     const double *row = store[i];
     const double p = static_cast<double>(partner);
-    if (hint >= 0 && hint < maxbond && row[hint * stride] == p) return store[i] + hint * stride + 1;
     for (int k = 0; k < maxbond; k++)
-      if (row[k * stride] == p) return store[i] + k * stride + 1;
-    return nullptr;
+      if (row[k * stride] == p) return k;
+    return -1;
   }
-  // a zeroed slot for that bond (an empty slot, or one whose bond is gone)
-  double *create(int i, tagint partner, int hint);
-  // forget local atom i's bond with `partner`
-  void clear(int i, tagint partner);
-
+  double *values(int i, int slot) const { return store[i] + slot * stride + 1; }
   // one break: time, contact point, mode (1 tension, 2 shear, 3 other), IDs, extra values
   void record_break(double time, double x, double y, int mode, tagint a, tagint b,
                     double v1, double v2, double v3);
@@ -62,6 +69,25 @@ class FixDemBondState : public Fix {
 
  private:
   double **store;
+  // the gathered list: atoms, their slots (-1: not local, or newton_bond on), IDs for checking
+  struct Entry {
+    int i1, i2, k1, k2;
+    tagint t1, t2;
+    bool alive, fresh;
+  };
+  std::vector<Entry> entries;
+  std::vector<double> bvalues;
+  bool dirty;          // bvalues newer than the atoms' slots
+  bool list_valid;     // entries' atom indices still those of the atoms
+  bigint list_ncalls;  // neighbor->ncalls when gathered
+  int **list_ptr;
+  int list_n;
+  void gather(int **bondlist, int nbondlist);
+  void scatter();
+  // a zeroed slot for local atom i's bond with `partner` (an empty slot, or one whose bond is
+  // gone); returns the slot
+  int create(int i, tagint partner);
+  void clear(int i, tagint partner);
   std::vector<double> records;    // kRecordFields per break, since the last write
   bigint nbreak[3];               // breaks found on this rank: tension, shear, other
   std::string record_file, record_columns;

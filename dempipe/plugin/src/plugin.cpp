@@ -1,4 +1,4 @@
-/* dempipe's LAMMPS plugin: registers the dem/* bond styles and their state fix. */
+/* dempipe's LAMMPS plugin: registers the dem bond styles and their state fix. */
 #include "plugin_abi.h"
 
 #include "bond_dem_parallel.h"
