@@ -25,141 +25,41 @@
 #include "bond_dem_parallel.h"
 
 #include "atom.h"
-#include "comm.h"
-#include "domain.h"
 #include "error.h"
 #include "fix_dem_bond_state.h"
 #include "force.h"
-#include "memory.h"
-#include "modify.h"
 #include "neighbor.h"
 #include "update.h"
-#include "utils.h"
-
-#include <mpi.h>
 
 #include <cmath>
-#include <cstring>
 
 using namespace LAMMPS_NS;
 
-static const char *const kStateFixID = "DEMPIPE_PARALLEL_STATE";
-
 BondDemParallel::BondDemParallel(LAMMPS *lmp) :
-    Bond(lmp), kn(nullptr), ks(nullptr), lambda(nullptr), sigma_c(nullptr), cohesion(nullptr),
-    tan_phi(nullptr), gamma_n(nullptr), gamma_s(nullptr), r0_max(0.0), state(nullptr)
+    BondDem(lmp, "dem/parallel", "DEMPIPE_PARALLEL_STATE",
+            {"kn_bar", "ks_bar", "lambda", "sigma_c", "cohesion", "phi_deg", "gamma_n", "gamma_s"})
 {
-  partial_flag = 1;
-  writedata = 0;
-}
-
-BondDemParallel::~BondDemParallel()
-{
-  if (allocated) {
-    memory->destroy(setflag);
-    memory->destroy(kn);
-    memory->destroy(ks);
-    memory->destroy(lambda);
-    memory->destroy(sigma_c);
-    memory->destroy(cohesion);
-    memory->destroy(tan_phi);
-    memory->destroy(gamma_n);
-    memory->destroy(gamma_s);
-  }
-}
-
-void BondDemParallel::allocate()
-{
-  allocated = 1;
-  const int np1 = atom->nbondtypes + 1;
-  memory->create(kn, np1, "dem/parallel:kn");
-  memory->create(ks, np1, "dem/parallel:ks");
-  memory->create(lambda, np1, "dem/parallel:lambda");
-  memory->create(sigma_c, np1, "dem/parallel:sigma_c");
-  memory->create(cohesion, np1, "dem/parallel:cohesion");
-  memory->create(tan_phi, np1, "dem/parallel:tan_phi");
-  memory->create(gamma_n, np1, "dem/parallel:gamma_n");
-  memory->create(gamma_s, np1, "dem/parallel:gamma_s");
-  memory->create(setflag, np1, "bond:setflag");
-  for (int i = 1; i < np1; i++) setflag[i] = 0;
-}
-
-void BondDemParallel::settings(int narg, char **arg)
-{
-  int iarg = 0;
-  while (iarg < narg) {
-    if (strcmp(arg[iarg], "record") == 0 && iarg + 1 < narg) {
-      record_file = arg[iarg + 1];
-      iarg += 2;
-    } else {
-      error->all(FLERR, "bond_style dem/parallel: unknown keyword {} (allowed: record FILE)",
-                 arg[iarg]);
-    }
-  }
-  // the fix exists from here on, so a deck can refer to its break counts at once
-  if (domain->box_exist && atom->bond_per_atom > 0) find_or_create_state();
-}
-
-void BondDemParallel::coeff(int narg, char **arg)
-{
-  if (narg != 9)
-    error->all(FLERR, "bond_coeff dem/parallel: expected TYPE kn_bar ks_bar lambda sigma_c "
-               "cohesion phi_deg gamma_n gamma_s, got {} values", narg);
-  if (!allocated) allocate();
-  int ilo, ihi;
-  utils::bounds(FLERR, arg[0], 1, atom->nbondtypes, ilo, ihi, error);
-  double v[8];
-  for (int k = 0; k < 8; k++) v[k] = utils::numeric(FLERR, arg[k + 1], false, lmp);
-  const char *names[8] = {"kn_bar", "ks_bar", "lambda", "sigma_c", "cohesion", "phi_deg",
-                          "gamma_n", "gamma_s"};
-  for (int k = 0; k < 8; k++)
-    if (v[k] < 0.0) error->all(FLERR, "bond_coeff dem/parallel: {} = {} must be >= 0", names[k], v[k]);
-  if (v[0] <= 0.0 || v[1] <= 0.0 || v[2] <= 0.0)
-    error->all(FLERR, "bond_coeff dem/parallel: kn_bar, ks_bar and lambda must be > 0");
-  if (v[5] >= 90.0) error->all(FLERR, "bond_coeff dem/parallel: phi_deg = {} must be < 90", v[5]);
-  for (int t = ilo; t <= ihi; t++) {
-    kn[t] = v[0];
-    ks[t] = v[1];
-    lambda[t] = v[2];
-    sigma_c[t] = v[3];
-    cohesion[t] = v[4];
-    tan_phi[t] = std::tan(v[5] * M_PI / 180.0);
-    gamma_n[t] = v[6];
-    gamma_s[t] = v[7];
-    setflag[t] = 1;
-  }
 }
 
 void BondDemParallel::init_style()
 {
-  if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag)
-    error->all(FLERR, "bond_style dem/parallel needs radius, omega and torque (atom_style "
-               "bpm/sphere or sphere + bond)");
-  if (force->special_lj[1] != 1.0 || force->special_coul[1] != 1.0)
-    error->all(FLERR, "bond_style dem/parallel acts in parallel with the contact: set "
-               "special_bonds lj 1 1 1 coul 1 1 1 (bonded disks must still touch)");
-  if (comm->ghost_velocity == 0)
-    error->all(FLERR, "bond_style dem/parallel needs comm_modify vel yes");
-  find_or_create_state();
+  BondDem::init_style();
+  tan_phi.assign(atom->nbondtypes + 1, 0.0);
+  for (int t = 1; t <= atom->nbondtypes; t++) tan_phi[t] = std::tan(coeffs[PHI][t] * M_PI / 180.0);
 }
 
-void BondDemParallel::find_or_create_state()
+std::string BondDemParallel::record_columns() const
 {
-  // after read_restart the fix must be created only now, when the atoms (and their saved
-  // per-bond state, which LAMMPS hands to a fix of this ID when it is created) are in place
-  Fix *fix = modify->get_fix_by_id(kStateFixID);
-  if (!fix)
-    fix = modify->add_fix(fmt::format("{} all dem/bond/state {}", kStateFixID, static_cast<int>(NSTATE)));
-  state = dynamic_cast<FixDemBondState *>(fix);
-  if (!state || state->nvalues != NSTATE)
-    error->all(FLERR, "bond_style dem/parallel: fix {} is not its state fix", kStateFixID);
-  state->set_record_file(record_file,
-                         "time_s x_m y_m mode(1=tension,2=shear) id_a id_b sigma_Pa tau_Pa sigma_n_Pa");
+  return "time_s x_m y_m mode(1=tension,2=shear) id_a id_b sigma_Pa tau_Pa sigma_n_Pa";
 }
 
-double BondDemParallel::equilibrium_distance(int /*type*/)
+void BondDemParallel::check_coeffs(const double *v)
 {
-  return r0_max;
+  for (int k = 0; k < NCOEFF; k++)
+    if (v[k] < 0.0) error->all(FLERR, "bond_coeff dem/parallel: {} = {} must be >= 0", coeff_names[k], v[k]);
+  if (v[KN] <= 0.0 || v[KS] <= 0.0 || v[LAMBDA] <= 0.0)
+    error->all(FLERR, "bond_coeff dem/parallel: kn_bar, ks_bar and lambda must be > 0");
+  if (v[PHI] >= 90.0) error->all(FLERR, "bond_coeff dem/parallel: phi_deg = {} must be < 90", v[PHI]);
 }
 
 void BondDemParallel::compute(int eflag, int vflag)
@@ -204,7 +104,7 @@ void BondDemParallel::compute(int eflag, int vflag)
     const double ra = radius[a], rb = radius[b];
     const double la = ra + 0.5 * (L - ra - rb), lb = L - la;
 
-    const double R = lambda[type] * (ra < rb ? ra : rb);
+    const double R = coeffs[LAMBDA][type] * (ra < rb ? ra : rb);
     const double inv_R = 1.0 / R;
     const double area = 2.0 * R;
     const double inertia = 8.0 * R * R * R / 12.0;
@@ -213,36 +113,35 @@ void BondDemParallel::compute(int eflag, int vflag)
     const double vn = dvx * nx + dvy * ny;
     const double vs = dvx * tx + dvy * ty - omega[a][2] * la - omega[b][2] * lb;
 
-    const double fn = kn[type] * area * (L - s[R0]);    // tension positive
-    s[FS] -= ks[type] * area * vs * inc;
-    s[MOM] -= kn[type] * inertia * (omega[b][2] - omega[a][2]) * inc;
+    const double fn = coeffs[KN][type] * area * (L - s[R0]);    // tension positive
+    s[FS] -= coeffs[KS][type] * area * vs * inc;
+    s[MOM] -= coeffs[KN][type] * inertia * (omega[b][2] - omega[a][2]) * inc;
 
     // 1/A = 0.5/R and R/I = 1.5/R^2 (divisions are the slow part of this loop)
     const double sigma_n = -0.5 * fn * inv_R;
     const double sigma = -sigma_n + 1.5 * std::fabs(s[MOM]) * inv_R * inv_R;
     const double tau = 0.5 * std::fabs(s[FS]) * inv_R;
     int mode = 0;
-    if (sigma >= sigma_c[type])
+    if (sigma >= coeffs[SIGMA_C][type])
       mode = 1;
-    else if (tau >= cohesion[type] + sigma_n * tan_phi[type])
+    else if (tau >= coeffs[COHESION][type] + sigma_n * tan_phi[type])
       mode = 2;
 
     if (mode) {
       if (a < nlocal) {
         // one record per bond: by the rank that owns the lower-ID atom
-        const double time = update->atime + (update->ntimestep - update->atimestep) * dt;
-        state->record_break(time, x[a][0] + la * nx, x[a][1] + la * ny, mode, tag[a], tag[b],
+        state->record_break(now(), x[a][0] + la * nx, x[a][1] + la * ny, mode, tag[a], tag[b],
                             sigma, tau, sigma_n);
         nbroken++;
       }
       bondlist[n][2] = 0;
-      break_bond(n, i1, i2);
+      remove_bond(i1, i2);
       state->forget(n);
       continue;
     }
 
-    const double fsn = s[FS] - gamma_s[type] * vs;
-    const double fnn = -fn - gamma_n[type] * vn;    // along n, on b
+    const double fsn = s[FS] - coeffs[GAMMA_S][type] * vs;
+    const double fnn = -fn - coeffs[GAMMA_N][type] * vn;    // along n, on b
     const double fbx = fnn * nx + fsn * tx, fby = fnn * ny + fsn * ty;
     const double tq_b = -lb * fsn + s[MOM];
     const double tq_a = -la * fsn - s[MOM];
@@ -261,40 +160,14 @@ void BondDemParallel::compute(int eflag, int vflag)
     if (evflag) {
       double ebond = 0.0;
       if (eflag)
-        ebond = 0.5 * fn * fn / (kn[type] * area) + 0.5 * s[FS] * s[FS] / (ks[type] * area) +
-            0.5 * s[MOM] * s[MOM] / (kn[type] * inertia);
+        ebond = 0.5 * fn * fn / (coeffs[KN][type] * area) + 0.5 * s[FS] * s[FS] / (coeffs[KS][type] * area) +
+            0.5 * s[MOM] * s[MOM] / (coeffs[KN][type] * inertia);
       // force on a, separation x_a - x_b
       ev_tally_xyz(a, b, nlocal, newton_bond, ebond, -fbx, -fby, 0.0, -dx, -dy, 0.0);
     }
   }
   r0_max = r0max;
-
-  // atom->nbonds is global: every rank subtracts the breaks of all ranks
-  bigint mine = nbroken, all = nbroken;
-  if (comm->nprocs > 1) MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
-  atom->nbonds -= all;
-}
-
-void BondDemParallel::break_bond(int /*n*/, int i1, int i2)
-{
-  // remove the bond from the bond list of each local endpoint (its state: FixDemBondState::forget)
-  const int nlocal = atom->nlocal;
-  tagint *tag = atom->tag;
-  const int ends[2] = {i1, i2};
-  for (int e = 0; e < 2; e++) {
-    const int i = ends[e];
-    if (i >= nlocal) continue;
-    const tagint partner = tag[ends[1 - e]];
-    int *nb = &atom->num_bond[i];
-    for (int m = 0; m < *nb; m++) {
-      if (atom->bond_atom[i][m] == partner) {
-        atom->bond_atom[i][m] = atom->bond_atom[i][*nb - 1];
-        atom->bond_type[i][m] = atom->bond_type[i][*nb - 1];
-        (*nb)--;
-        break;
-      }
-    }
-  }
+  count_removed(nbroken);
 }
 
 double BondDemParallel::single(int type, double rsq, int i, int j, double &fforce)
@@ -309,30 +182,9 @@ double BondDemParallel::single(int type, double rsq, int i, int j, double &fforc
   if (k < 0) return 0.0;
   const double *s = state->values(loc, k);
   const double L = std::sqrt(rsq);
-  const double R = lambda[type] * std::fmin(atom->radius[i], atom->radius[j]);
-  const double fn = kn[type] * 2.0 * R * (L - s[R0]);
+  const double R = coeffs[LAMBDA][type] * std::fmin(atom->radius[i], atom->radius[j]);
+  const double fn = coeffs[KN][type] * 2.0 * R * (L - s[R0]);
   fforce = -fn / L;
-  return 0.5 * fn * fn / (kn[type] * 2.0 * R);
+  return 0.5 * fn * fn / (coeffs[KN][type] * 2.0 * R);
 }
 
-void BondDemParallel::write_restart(FILE *fp)
-{
-  const int nt = atom->nbondtypes + 1;
-  double *arrays[8] = {kn, ks, lambda, sigma_c, cohesion, tan_phi, gamma_n, gamma_s};
-  for (auto *a : arrays) fwrite(&a[1], sizeof(double), nt - 1, fp);
-}
-
-void BondDemParallel::read_restart(FILE *fp)
-{
-  allocate();
-  const int nt = atom->nbondtypes + 1;
-  double *arrays[8] = {kn, ks, lambda, sigma_c, cohesion, tan_phi, gamma_n, gamma_s};
-  if (comm->me == 0)
-    for (auto *a : arrays) utils::sfread(FLERR, &a[1], sizeof(double), nt - 1, fp, nullptr, error);
-  for (auto *a : arrays) MPI_Bcast(&a[1], nt - 1, MPI_DOUBLE, 0, world);
-  for (int i = 1; i < nt; i++) setflag[i] = 1;
-}
-
-void BondDemParallel::write_restart_settings(FILE *) {}
-
-void BondDemParallel::read_restart_settings(FILE *) {}

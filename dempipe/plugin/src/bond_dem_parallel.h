@@ -3,41 +3,29 @@
 #ifndef DEMPIPE_BOND_DEM_PARALLEL_H
 #define DEMPIPE_BOND_DEM_PARALLEL_H
 
-#include "bond.h"
-
-#include <string>
+#include "bond_dem.h"
 
 namespace LAMMPS_NS {
 
-class FixDemBondState;
-
-class BondDemParallel : public Bond {
+class BondDemParallel : public BondDem {
  public:
   BondDemParallel(class LAMMPS *);
-  ~BondDemParallel() override;
   void compute(int, int) override;
-  void settings(int, char **) override;
-  void coeff(int, char **) override;
   void init_style() override;
-  double equilibrium_distance(int) override;
-  void write_restart(FILE *) override;
-  void read_restart(FILE *) override;
-  void write_restart_settings(FILE *) override;
-  void read_restart_settings(FILE *) override;
   double single(int, double, int, int, double &) override;
 
-  // state per bond: reference length r0 (m), shear force Fs (N), moment M (N m); all on the
-  // higher-ID atom, Fs along t = z x n with n from the lower-ID atom to the higher
+  // state per bond: reference length r0 (m), shear force Fs (N), moment M (N m); Fs along
+  // t = z x n with n from the lower-ID atom to the higher
   enum { R0 = 0, FS = 1, MOM = 2, NSTATE = 3 };
+  // coefficients per bond type, in bond_coeff order
+  enum { KN, KS, LAMBDA, SIGMA_C, COHESION, PHI, GAMMA_N, GAMMA_S, NCOEFF };
 
  protected:
-  double *kn, *ks, *lambda, *sigma_c, *cohesion, *tan_phi, *gamma_n, *gamma_s;
-  double r0_max;
-  std::string record_file;
-  FixDemBondState *state;
-  void allocate();
-  void find_or_create_state();
-  void break_bond(int n, int i, int j);
+  int nstate() const override { return NSTATE; }
+  bool contact_in_parallel() const override { return true; }
+  std::string record_columns() const override;
+  void check_coeffs(const double *v) override;
+  std::vector<double> tan_phi;    // per type
 };
 
 }    // namespace LAMMPS_NS
