@@ -368,8 +368,9 @@ class Calibration:
 
     def step_ucs(self) -> None:
         """UCS by the bond cohesion (seed 6.2 step 4): root search on log(tau_c / sigma_c); where
-        no ratio within its bounds reaches the UCS, both strengths are scaled to it (exact) and
-        the T/UCS ratio reached is a finding."""
+        no ratio within its bounds reaches the UCS, both strengths are scaled together to it (a
+        root search on the log of the common factor, whose first guess is exact proportionality)
+        and the T/UCS ratio reached is a finding."""
         u_t = self.targets["ucs"]
         last = {}
 
@@ -392,14 +393,26 @@ class Calibration:
             root_search(residual, x0, x0 - 2.0 * r0, lo, hi, ok, xtol=0.01, known={x0: r0})
         except Unreachable as exc:
             best = exc.args[0]
-            micro = _with(self.micro, shear_strength=self.micro.tensile_strength * math.exp(best))
-            m = self.ucs("ucs", micro)  # reused: the best ratio was tested
-            s = u_t / m["ucs"]
-            self.micro = _with(micro, tensile_strength=micro.tensile_strength * s, shear_strength=micro.shear_strength * s)
-            m = self.ucs("ucs", self.micro)
+            base = _with(self.micro, shear_strength=self.micro.tensile_strength * math.exp(best))
+            r_best = math.log(self.ucs("ucs", base)["ucs"] / u_t)  # reused: the best ratio was tested
+
+            def scaled(log_s: float) -> float:
+                k = math.exp(log_s)
+                micro = _with(base, tensile_strength=base.tensile_strength * k, shear_strength=base.shear_strength * k)
+                m = self.ucs("ucs", micro)
+                self.micro = micro
+                return math.log(m["ucs"] / u_t)
+
+            try:  # exact scaling would need one test; the search corrects where it is not exact
+                log_s = root_search(scaled, 0.0, -r_best, math.log(0.01), math.log(1000.0), ok, xtol=0.005,
+                                    known={0.0: r_best})
+            except Unreachable as exc2:
+                log_s = exc2.args[0]
+            k = math.exp(log_s)
+            self.micro = _with(base, tensile_strength=base.tensile_strength * k, shear_strength=base.shear_strength * k)
             self.findings.append(
                 f"UCS: tau_c/sigma_c within {self.plan.shear_ratio_bounds} does not reach UCS {u_t:.4g} Pa at the "
-                f"calibrated T; both bond strengths scaled x{s:.3g} to the UCS, T given up (the parallel "
+                f"calibrated T; both bond strengths scaled x{k:.3g} to the UCS and T given up (the parallel "
                 "bond's UCS/T ceiling, seed 3.5)")
             self.t_unreachable = True
 
