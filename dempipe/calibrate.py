@@ -20,11 +20,12 @@ model save tests:
 * nu depends on kn/ks alone; the first guess of kn/ks comes from the hexagonal-lattice relation
   nu = (R - 1) / (3 R + 1), R = kn/ks (exact for a regular 2D packing; the random packing
   departs from it, which the search then corrects);
-* at fixed stiffness every strength scales the failure stresses: with sigma_c and tau_c both
-  multiplied by s, UCS and T are multiplied by s. So when no tau_c reaches the target UCS at
-  the measured T (the parallel bond's UCS/T ceiling, seed 3.5: "the UCS and tensile strength
-  cannot be tuned separately"), both strengths are scaled to the UCS and the T/UCS reached is
-  reported as a finding.
+* with sigma_c and tau_c both multiplied by s, a rate-free model's UCS and T would be multiplied
+  by s; the real tests are not quite rate-free (the medium's UCS grew as s^1.25 from s = 1 to
+  5.2), so s is searched, with proportionality as the first guess. This is the way out when no
+  tau_c reaches the target UCS at the measured T (the parallel bond's UCS/T ceiling, seed 3.5:
+  "the UCS and tensile strength cannot be tuned separately"): both strengths go to the UCS and
+  the T/UCS reached is reported as a finding.
 
 Moduli E and nu are the linear-fit values (`analysis.lab`, method b). Every specimen is packed
 from the targets, not the micro-parameters (`scenes.specimen.packing_reference_kn`), so all
