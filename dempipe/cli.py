@@ -136,6 +136,67 @@ def scenarios():
         typer.echo(f"{name:20s} {data.get('scene', '?'):12s} {data.get('summary', '')}")
 
 
+@app.command()
+def analyze(run_dirs: List[Path] = typer.Argument(..., help="run folders (from `dempipe run`, or rendered and run by the bare lmp)"),
+            force: bool = typer.Option(False, "--force", help="analyse a failed or unfinished folder anyway"),
+            no_figures: bool = typer.Option(False, "--no-figures", help="metrics.json only")):
+    """Recompute each folder's metrics.json from its files and write its figures into figures/."""
+    from .postprocess import analyze_run
+
+    for run_dir in run_dirs:
+        try:
+            result = analyze_run(run_dir, force=force, figures=not no_figures)
+        except (InputError, SimulationError) as exc:
+            _fail(exc)
+        for text in result.warnings:
+            typer.echo(f"warning: {text}", err=True)
+        typer.echo(f"{result.path}: metrics.json and {len(result.figures)} figure(s)")
+
+
+@app.command()
+def report(run_dirs: List[Path] = typer.Argument(..., help="run folders; several give one comparison page"),
+           out: Optional[Path] = typer.Option(None, "--out", help="the HTML file (default RUN_DIR/report.html, or ./report.html for several)"),
+           force: bool = typer.Option(False, "--force", help="report a failed or unfinished folder anyway")):
+    """Write a self-contained HTML page (metrics, scenario, warnings, figures); prints its path."""
+    from .report import write_report
+
+    try:
+        path = write_report(run_dirs, out, force)
+    except (InputError, SimulationError) as exc:
+        _fail(exc)
+    typer.echo(str(path))
+
+
+study_app = typer.Typer(no_args_is_help=True, help="Several runs of one scenario into one study folder.")
+app.add_typer(study_app, name="study")
+
+
+@study_app.command("convergence")
+def study_convergence(scenario: str = typer.Argument(..., help="built-in scenario name or a scenario file"),
+                      vary: str = typer.Option(..., "--vary", help="FIELD=v1,v2,...: the speed knob and its values"),
+                      set_: List[str] = typer.Option([], "--set", help=SET_HELP),
+                      metric: Optional[str] = typer.Option(None, "--metric", help="the metric drawn (default: the scene's)"),
+                      np: int = typer.Option(1, "--np", help="MPI ranks per run"),
+                      runs_dir: Path = typer.Option(Path("runs"), "--runs-dir", help="where the study folder goes"),
+                      force: bool = typer.Option(False, "--force", help="run again runs already done"),
+                      templates: Optional[Path] = typer.Option(None, "--templates", help=TEMPLATES_HELP),
+                      cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="specimen cache")):
+    """Run SCENARIO at each value of one field; table (CSV, Markdown) and figure of speed against
+    error; the last line printed is the study folder."""
+    from .scenes import RunOptions
+    from .study import convergence
+
+    opts = RunOptions(ranks=np, runs_dir=runs_dir, force=force, templates=templates, cache_dir=cache_dir)
+    try:
+        result = convergence(scenario, vary, set_, opts, metric)
+    except (InputError, SimulationError) as exc:
+        _fail(exc)
+    for msg in result.messages:
+        typer.echo(msg)
+    typer.echo((result.path / "convergence.md").read_text())
+    typer.echo(str(result.path))
+
+
 def main() -> None:  # pragma: no cover
     app()
 

@@ -22,3 +22,33 @@ def small_specimen(tmp_path_factory, cache_dir):
 
     runs = tmp_path_factory.mktemp("runs")
     return execute("specimen", SMALL, RunOptions(runs_dir=runs, cache_dir=cache_dir))
+
+
+# Real runs for the post-processing tests (figures, analyze, report): small and quick, made once.
+# 5 mm x 10 mm (~115 disks), 0.1 m/s, half the default samples: a UCS run in ~6 s, the CCS in ~20 s
+LAB_QUICK = ["rock.width=0.005", "rock.height=0.01", "loading.platen_speed=0.1", "loading.sample_strain=1e-5"]
+CCS_PRESSURES = "confinement.pressures=[0.0, 2.413e6, 5.861e6]"  # 0, 350, 850 psi (seed)
+CUT_WOBS = (2e4, 4e4)  # N/m
+
+
+@pytest.fixture(scope="session")
+def small_cuts(tmp_path_factory, cache_dir):
+    """Two small real cuts (25 mm x 6 mm, ~240 disks) that differ only in the WOB."""
+    from dempipe.runs import execute
+    from dempipe.scenes import RunOptions
+    from tests.scenes.test_cutting import SMALL_CUT
+
+    runs = tmp_path_factory.mktemp("cuts")
+    return [execute("cutting-demo", SMALL_CUT + [f"cutter.wob={w}"], RunOptions(runs_dir=runs, cache_dir=cache_dir))
+            for w in CUT_WOBS]
+
+
+@pytest.fixture(scope="session")
+def small_lab(tmp_path_factory, cache_dir):
+    """A real UCS test and a real CCS test at three pressures on a small lab specimen."""
+    from dempipe.runs import execute
+    from dempipe.scenes import RunOptions
+
+    runs = tmp_path_factory.mktemp("lab")
+    opts = RunOptions(runs_dir=runs, cache_dir=cache_dir)
+    return {"ucs": execute("ucs", LAB_QUICK, opts), "ccs": execute("ccs", LAB_QUICK + [CCS_PRESSURES], opts)}

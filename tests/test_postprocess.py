@@ -1,0 +1,117 @@
+"""`dempipe analyze`: the metrics again from a run folder's files, its figures, and refusal of a
+folder that did not finish; on folders of real runs, including one the bare `lmp` ran."""
+
+import json
+import os
+import shutil
+import subprocess
+
+import pytest
+from typer.testing import CliRunner
+
+from dempipe import engine
+from dempipe.cli import app
+from dempipe.errors import InputError
+from dempipe.postprocess import RUN_FACTS, analyze_run
+from tests.conftest import LAB_QUICK
+
+
+def dempipe(*args):
+    """The command in-process (tests/test_cli.py runs it as a process): exit_code, stdout, stderr."""
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def clean(res) -> bool:
+    """Ended by the command's own exit, not by an exception escaping it."""
+    return res.exception is None or isinstance(res.exception, SystemExit)
+
+
+def assert_same_metrics(new: dict, old: dict) -> None:
+    keys = set(old) - set(RUN_FACTS)
+    assert keys <= set(new), keys - set(new)
+    for k in sorted(keys):
+        if isinstance(old[k], float):
+            assert new[k] == pytest.approx(old[k], rel=1e-12, nan_ok=True), k
+        else:
+            assert new[k] == old[k], k
+
+
+def copy_run(run, tmp_path):
+    folder = tmp_path / run.path.name
+    shutil.copytree(run.path, folder)
+    return folder
+
+
+@pytest.mark.engine
+@pytest.mark.parametrize("which", ["cut", "ucs", "ccs"])
+def test_analyze_recomputes_the_metrics_the_run_wrote(which, small_cuts, small_lab, tmp_path):
+    run = small_cuts[0] if which == "cut" else small_lab[which]
+    folder = copy_run(run, tmp_path)
+    (folder / "metrics.json").unlink()
+    # the lab folders' figures are drawn by the report tests
+    res = dempipe("analyze", str(folder), *([] if which == "cut" else ["--no-figures"]))
+    assert res.exit_code == 0, res.stderr
+    assert_same_metrics(json.loads((folder / "metrics.json").read_text()), run.metrics)
+    if which == "cut":
+        figures = sorted(p.name for p in (folder / "figures").glob("*.png"))
+        assert figures == ["cutter_path.png", "forces.png", "last_frame.png", "spectra.png"], figures
+        assert all((folder / "figures" / f).stat().st_size > 5000 for f in figures)
+        assert "4 figure(s)" in res.stdout
+
+
+@pytest.mark.engine
+def test_analyze_keeps_what_only_the_run_knew(small_cuts, tmp_path):
+    folder = copy_run(small_cuts[0], tmp_path)
+    result = analyze_run(folder, figures=False)
+    assert {k: result.metrics[k] for k in RUN_FACTS} == {k: small_cuts[0].metrics[k] for k in RUN_FACTS}
+    assert not (folder / "figures").exists()
+
+
+@pytest.mark.engine
+def test_a_folder_the_bare_lmp_ran_is_analysed(small_lab, tmp_path):
+    """render -> copy the specimen in -> the wheel's own `lmp` -> analyze: the dempipe run's numbers."""
+    deck = tmp_path / "deck"
+    res = dempipe("render", "ucs", *[a for s in LAB_QUICK for a in ("--set", s)], "--out", str(deck))
+    assert res.exit_code == 0, res.stderr
+    shutil.copy2(small_lab["ucs"].path / "specimen.restart", deck / "specimen.restart")
+    subprocess.run([str(engine.lmp_binary()), "-in", "in.lammps", "-screen", "none"], cwd=deck, check=True,
+                   env=dict(os.environ, OMP_NUM_THREADS="1"))
+    assert not (deck / "status.json").exists()
+    res = dempipe("analyze", str(deck))
+    assert res.exit_code == 0, res.stderr
+    assert_same_metrics(json.loads((deck / "metrics.json").read_text()), small_lab["ucs"].metrics)
+    assert (deck / "figures" / "stress_strain.png").exists()
+
+
+@pytest.mark.engine
+def test_an_unfinished_or_failed_folder_is_refused_unless_forced(small_cuts, tmp_path):
+    folder = copy_run(small_cuts[0], tmp_path)
+    before = (folder / "metrics.json").read_text()
+    # as the bare lmp leaves a deck stopped half-way: no status.json, no end record
+    (folder / "status.json").unlink()
+    (folder / "cutting_end.json").unlink()
+    res = dempipe("analyze", str(folder))
+    assert res.exit_code == 2 and "cutting_end.json" in res.stderr and "--force" in res.stderr, res.stderr
+    assert clean(res)
+    assert (folder / "metrics.json").read_text() == before
+    # forced: analysed as far as the files allow; here the end record is missing, so it fails (1)
+    res = dempipe("analyze", "--force", str(folder))
+    assert res.exit_code == 1 and "cutting_end.json" in res.stderr and clean(res)
+    # a LAMMPS error in the log is an unfinished run as well
+    other = copy_run(small_cuts[1], tmp_path)
+    (other / "status.json").unlink()
+    with open(other / "log.lammps", "a") as log:
+        log.write("ERROR: Lost atoms: original 272 current 271 (src/thermo.cpp:494)\n")
+    with pytest.raises(InputError, match="Lost atoms"):
+        analyze_run(other)
+    # a dempipe folder whose status says failed
+    (other / "status.json").write_text(json.dumps({"state": "failed", "reason": "halted: kinetic energy"}))
+    res = dempipe("analyze", str(other))
+    assert res.exit_code == 2 and "status failed: halted" in res.stderr
+    forced = analyze_run(other, force=True, figures=False)
+    assert any("--force" in w and "failed" in w for w in forced.metrics["warnings"])
+
+
+def test_not_a_run_folder(tmp_path):
+    res = dempipe("analyze", str(tmp_path))
+    assert res.exit_code == 2 and "scenario.toml" in res.stderr and clean(res)
