@@ -249,9 +249,11 @@ class Calibration:
             self.reused += cost
         else:
             self.tests += cost
-        return dict(run.metrics, run_dir=str(run.path))
+        return dict(run.metrics, run_dir=str(run.path), reused=run.reused)
 
     def _record(self, step: str, test: str, micro: Micro, factor: float, m: dict) -> None:
+        if m.get("reused") and any(r["run"] == Path(m["run_dir"]).name for r in self.rows):
+            return  # a test asked for again (a search revisiting a point) is one row
         row = {
             "order": len(self.rows) + 1, "step": step, "test": test,
             "min_particle_size_mm": self.plan.min_diameter * 1e3,
