@@ -336,3 +336,37 @@ def particles(x, y, radius, out, *, types=None, bonds: Optional[np.ndarray] = No
     ax.set_ylabel("y (mm)")
     ax.set_title(title)
     return _save(fig, out)
+
+
+def speed_against_error(values, metric, run_time_s, rel_error, out, *, field_label: str, metric_label: str,
+                        time_label: str = "run time (s)", reference_value=None,
+                        title: Optional[str] = None) -> Path:
+    """A convergence study (dempipe.study): left, the seed's Figure 5.2 (the metric on the left
+    axis, the run time on the right, against the knob); right, speed against error (the metric's
+    |relative error| against the most expensive run, in %, over the run time; each point labelled
+    with its knob value)."""
+    x, m, t, e = _arrays(values, metric, run_time_s, rel_error)
+    order = np.argsort(x)
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.2))
+    fig.subplots_adjust(wspace=0.45)  # room for the twin axis' label between the panels
+    left.plot(x[order], m[order], "o-", color="tab:blue", lw=1)
+    left.set_xlabel(field_label)
+    left.set_ylabel(metric_label, color="tab:blue")
+    twin = left.twinx()
+    twin.plot(x[order], t[order], "s--", color="tab:red", lw=1)
+    twin.set_ylabel(time_label, color="tab:red")
+    left.grid(alpha=0.3)
+    left.set_title(f"{metric_label} and run time against {field_label}", fontsize=9)
+    err = 100 * np.abs(e)
+    right.plot(t, err, "o", color="tab:blue")
+    for xi, ti, ei in zip(x, t, err):
+        mark = " (reference)" if reference_value is not None and xi == reference_value else ""
+        right.annotate(f"{xi:g}{mark}", (ti, ei), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    right.set_xscale("log")
+    right.set_xlabel(time_label)
+    right.set_ylabel(f"|error| of {metric_label} (%)")
+    right.grid(alpha=0.3)
+    right.set_title("Speed against error (error against the most expensive run)", fontsize=9)
+    if title:
+        fig.suptitle(title)
+    return _save(fig, out)

@@ -148,7 +148,7 @@ class CuttingScene(Scene):
         n_cols, col_width = SurfacePressure.tiling(rock.width, rock.max_diameter)
         n_rows, row_height = SurfacePressure.tiling(rock.height, rock.max_diameter)
         ctx = {
-            "rock": rock, "material": material, "contact": sctx["contact"], "skin": sctx["skin"],
+            "rock": rock, "material": material, "contact": sctx["contact"], "neighbor": sctx["neighbor"],
             "comm_cutoff": sctx["comm_cutoff"], "dt": step.dt, "timestep_notes": list(step.notes),
             "thermo_every": sc.run.thermo_every, "specimen_key": engine_key(spec.decks["in.lammps"]),
             "density_scale": out.density_scale, "rock_density": rho,

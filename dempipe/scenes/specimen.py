@@ -23,6 +23,7 @@ from pydantic import Field
 from .. import engine
 from ..components.base import THICKNESS
 from ..components.bonds import BOND_MODELS, BondGeometry
+from ..components.neighbor import neighbor_settings
 from ..components.packing import Packing, Relax
 from ..components.rock import Rock
 from ..components.timestep import bonded_rock_timestep, derive_timestep, disk_mass
@@ -113,7 +114,7 @@ def specimen_context(rock: Rock, packing: Packing, relax: Relax, material, therm
         "pad": d_max,
         "inset": 0.5 * d_max * 0.5 + 0.05 * rock.min_diameter,
         "create_overlap": 0.5 * d_max,
-        "skin": 0.15 * d_max,
+        "neighbor": neighbor_settings(d_max),
         "comm_cutoff": 2.5 * d_max,
         "max_bonds_per_disk": 12,
         "max_special_per_disk": 60,

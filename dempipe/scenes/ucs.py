@@ -64,7 +64,7 @@ def lab_context(sc, material, templates, load, extra_stiffness: dict, gauge_leng
     total_steps = (load.strain_limit / strain_per_step) + ramp_time / step.dt
     ctx = {
         "rock": sc.rock, "material": material, "thickness": THICKNESS,
-        "contact": sctx["contact"], "skin": sctx["skin"], "comm_cutoff": sctx["comm_cutoff"],
+        "contact": sctx["contact"], "neighbor": sctx["neighbor"], "comm_cutoff": sctx["comm_cutoff"],
         "dt": step.dt, "timestep_notes": list(step.notes), "thermo_every": sc.run.thermo_every,
         "ramp_time": max(ramp_time, step.dt), "ramp_strain": load.ramp_strain,
         "sample_every": sample_every, "chunk_steps": chunk_steps,

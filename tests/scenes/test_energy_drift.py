@@ -36,7 +36,7 @@ def run_elastic(tmp_path, small_specimen, safety: float, steps: int):
     (folder / "specimen.restart").write_bytes((small_specimen.path / "specimen.restart").read_bytes())
     (folder / "in.lammps").write_text(DECK.read_text().format(
         comm_cutoff=ctx["comm_cutoff"], pair_cutoff=rock.max_diameter, k_bond=k_bond,
-        skin=ctx["skin"], dt=step.dt, v0=0.5, xc=rock.width / 2, yc=rock.height / 2,
+        skin=ctx["neighbor"]["skin"], dt=step.dt, v0=0.5, xc=rock.width / 2, yc=rock.height / 2,
         every=max(1, steps // 200), steps=steps))
     styles = SpecimenScene().styles(mat) + [("bond", "bpm/spring"), ("fix", "print")]
     engine.run_deck(folder, "in.lammps", styles)

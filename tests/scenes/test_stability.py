@@ -77,7 +77,7 @@ def test_damping_layer_100x_denser_than_the_seeds_runs_stably(tmp_path, cache_di
 @pytest.mark.engine
 def test_a_wob_that_buries_the_cutter_fails_naming_it(tmp_path, cache_dir):
     with pytest.raises(SimulationError, match="buried"):
-        cut(tmp_path, cache_dir, "cutter.wob=1e6")
+        cut(tmp_path, cache_dir, "cutter.wob=1e6", "cutter.length=0.002")
     (folder,) = [p for p in tmp_path.iterdir() if p.name.startswith("cutting-")]
     status = json.loads((folder / "status.json").read_text())
     assert status["state"] == "failed" and "buried" in status["reason"]
@@ -126,7 +126,7 @@ def unbond(tmp_path, small_specimen, stabilise: bool):
     (folder / "specimen.restart").write_bytes((small_specimen.path / "specimen.restart").read_bytes())
     (folder / "in.lammps").write_text(DECK.read_text().format(
         comm_cutoff=ctx["comm_cutoff"], kn=mat.contact.kn, kt=mat.contact.kt, friction=mat.contact.friction,
-        restitution=mat.contact.restitution, skin=ctx["skin"], dt=ctx["dt"], width=rock.width,
+        restitution=mat.contact.restitution, skin=ctx["neighbor"]["skin"], dt=ctx["dt"], width=rock.width,
         height=rock.height, growth_percent=1.0, stabilise=int(stabilise), stab_steps=20, stab_chunk=1000,
         release_steps=30_000))
     styles = SpecimenScene().styles(mat) + [("fix", "wall/gran/region"), ("fix", "print")]

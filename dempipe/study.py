@@ -1,0 +1,197 @@
+"""Studies: one scenario run several times into one study folder (issue 6).
+
+``dempipe study convergence SCENARIO --vary FIELD=v1,v2,...`` runs the scenario at each value of
+one speed knob (rock.min_diameter, output.dt_safety / loading.dt_safety, rock.width and height,
+output.density_scale, cutter.contact_stiffness_factor, ...; any numeric field is accepted) and
+writes, in ``<runs>/study-convergence-<scene>-<hash>/``:
+
+* the child run folders (``dempipe.runs.execute``, so each is an ordinary run folder, reused when
+  already done), including the specimens they stand on;
+* ``convergence.csv``: one row per value: particle count, steps, atom-steps, LAMMPS loop time,
+  wall time, atom-steps per second, every numeric metric of the scene and its relative error
+  against the most expensive run (`dempipe.analysis.convergence`);
+* ``convergence.md``: the same as Markdown (cost table, then metrics x values);
+* ``convergence.png``: the seed's Figure 5.2 (a metric and the run time against the knob) beside
+  the speed-against-error plot (the metric's error against the run time);
+* ``study.json`` (what was asked) and ``status.json`` (running / done / failed) like a run.
+
+Every value is validated (and its decks rendered) before the first run starts. A run that fails
+is a row with its reason; the study fails only when no run finishes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Optional
+
+import pandas as pd
+
+from . import runs
+from .analysis import convergence as conv
+from .errors import InputError, SimulationError
+from .io.log import read_log
+from .scenario import parse_override
+from .scenes import RunOptions
+
+# bookkeeping, not results: left out of the metric columns
+NOT_METRICS = frozenset({"ranks", "wall_time_s", "generation_wall_time_s", "from_cache", "steps",
+                         "specimen_disks", "disks", "n_samples"})
+# the metric drawn in the figure when none is asked for (seed Figure 5.2: removed material)
+PRIMARY_METRIC = {"cutting": "removed_area_m2", "ucs": "ucs", "tension": "tensile_strength",
+                  "specimen": "porosity_2d"}
+
+
+@dataclass
+class StudyResult:
+    path: Path
+    table: pd.DataFrame
+    reference: int
+    metric: str
+    messages: list
+
+
+def parse_vary(text: str) -> tuple[str, list[float]]:
+    """'rock.min_diameter=6e-4,5e-4' -> ('rock.min_diameter', [6e-4, 5e-4])."""
+    if "=" not in text:
+        raise InputError(f"--vary {text!r}: expected FIELD=v1,v2,..., e.g. rock.min_diameter=6e-4,5e-4,4e-4")
+    name, raw = text.split("=", 1)
+    values = []
+    for part in raw.split(","):
+        path, value = parse_override(f"{name.strip()}={part.strip()}")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise InputError(f"--vary {name.strip()}: value {part.strip()!r} is not a number; allowed: numbers")
+        values.append(value)
+    if len(values) < 2 or len(set(values)) != len(values):
+        raise InputError(f"--vary {name.strip()}: {raw!r}: give at least two different values")
+    return ".".join(path), values
+
+
+def run_cost(run_dir: Path, metrics: dict, wall_time_s: float) -> dict:
+    """What a run cost, from its own log: particles (the largest atom count of its runs), steps,
+    atom-steps (sum over its `run`s of atoms x steps), LAMMPS loop time, and the rate."""
+    log_path = run_dir / "log.lammps"
+    cost = {"particles": metrics.get("specimen_disks", metrics.get("disks", math.nan)), "steps": math.nan,
+            "atom_steps": math.nan, "lammps_time_s": math.nan, "wall_time_s": wall_time_s,
+            "atom_steps_per_s": math.nan}
+    if not log_path.exists():  # a specimen loaded from the cache ran no deck here: its generation's time
+        cost["wall_time_s"] = metrics.get("generation_wall_time_s") or wall_time_s
+        return cost
+    done = [r for r in read_log(log_path).runs if r.complete and r.steps]
+    if done:
+        atom_steps = float(sum(r.atoms * r.steps for r in done))
+        loop = float(sum(r.loop_time_s for r in done))
+        cost.update({"particles": max(r.atoms for r in done) if math.isnan(cost["particles"]) else cost["particles"],
+                     "steps": int(sum(r.steps for r in done)), "atom_steps": atom_steps, "lammps_time_s": loop,
+                     "atom_steps_per_s": atom_steps / loop if loop > 0 else math.nan})
+    return cost
+
+
+def numeric_metrics(metrics: dict) -> dict:
+    return {k: float(v) for k, v in metrics.items()
+            if k not in NOT_METRICS and isinstance(v, (int, float)) and not isinstance(v, bool)}
+
+
+def convergence(ref: str, vary: str, overrides=(), options: RunOptions = RunOptions(),
+                metric: Optional[str] = None) -> StudyResult:
+    """Run `ref` at each value of one field into a study folder; write the table and figure."""
+    field, values = parse_vary(vary)
+    overrides = list(overrides)
+    if any(o.split("=", 1)[0].strip() == field for o in overrides):
+        raise InputError(f"--set {field}: the field the study varies cannot also be set")
+    resolved = [runs.resolve(ref, overrides + [f"{field}={v!r}"], options.templates) for v in values]
+    scene = resolved[0].scene.name
+    key = hashlib.sha256(json.dumps([field, [r.digest for r in resolved]]).encode()).hexdigest()[:12]
+    study_dir = Path(options.runs_dir) / f"study-convergence-{scene}-{key}"
+    study_dir.mkdir(parents=True, exist_ok=True)
+    (study_dir / "study.json").write_text(json.dumps(
+        {"study": "convergence", "scenario": ref, "field": field, "values": values, "set": overrides,
+         "runs": [r.name for r in resolved]}, indent=2))
+    runs.write_status(study_dir, "running", ranks=options.ranks)
+    t_study = time.time()
+    rows, messages = [], []
+    child = replace(options, runs_dir=study_dir)
+    for value, res in zip(values, resolved):
+        t0 = time.time()
+        row = {field: value, "run": res.name}
+        try:
+            run = runs.execute_resolved(res, child)
+            messages += run.messages
+            m = run.metrics
+            wall = json.loads((run.path / runs.STATUS).read_text()).get("wall_time_s", time.time() - t0)
+            row.update({"state": "done", **run_cost(run.path, m, wall), **numeric_metrics(m)})
+        except SimulationError as exc:
+            row.update({"state": "failed", "reason": str(exc), "wall_time_s": time.time() - t0})
+            messages.append(f"{field} = {value}: failed: {exc}")
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    for column in conv.COST_COLUMNS:
+        if column not in table:
+            table[column] = math.nan
+    try:
+        reference = conv.reference_row(table)
+    except ValueError as exc:
+        runs.write_status(study_dir, "failed", reason=str(exc), wall_time_s=time.time() - t_study)
+        raise SimulationError(f"study {study_dir}: {exc}", run_dir=study_dir) from None
+    metric_names = [c for c in table.columns
+                    if c not in {field, "run", "state", "reason", *conv.COST_COLUMNS}
+                    and pd.api.types.is_numeric_dtype(table[c])]
+    table = conv.relative_errors(table, metric_names, reference)
+    table["speedup"] = conv.speedup(table, reference)
+    metric = metric or PRIMARY_METRIC.get(scene, metric_names[0] if metric_names else None)
+    if metric not in metric_names:
+        raise InputError(f"--metric {metric!r}: not a metric of this study; allowed: {', '.join(metric_names)}")
+    table.to_csv(study_dir / "convergence.csv", index=False)
+    (study_dir / "convergence.md").write_text(markdown(table, field, metric_names, reference))
+    figure(table, field, metric, reference, study_dir / "convergence.png")
+    runs.write_status(study_dir, "done", wall_time_s=time.time() - t_study, reference=table.at[reference, "run"],
+                      failed=int((table["state"] != "done").sum()))
+    return StudyResult(study_dir, table, reference, metric, messages)
+
+
+def _fmt(v) -> str:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def markdown(table: pd.DataFrame, field: str, metrics: list[str], reference: int) -> str:
+    """The study as Markdown: what each run cost, then each metric per value with its error."""
+    lines = [f"Convergence in `{field}`; reference (the most expensive run): {field} = "
+             f"{_fmt(table.at[reference, field])}", "",
+             f"| {field} | state | particles | steps | LAMMPS time (s) | wall time (s) | atom-steps/s | speed-up |",
+             "|---|---|---|---|---|---|---|---|"]
+    for _, r in table.iterrows():
+        lines.append(f"| {_fmt(r[field])} | {r['state']} | {_fmt(r['particles'])} | {_fmt(r['steps'])} | "
+                     f"{_fmt(r['lammps_time_s'])} | {_fmt(r['wall_time_s'])} | {_fmt(r['atom_steps_per_s'])} | "
+                     f"{_fmt(r['speedup'])} |")
+    lines += ["", "| metric | " + " | ".join(f"{field} = {_fmt(v)}" for v in table[field]) + " |",
+              "|---|" + "---|" * len(table)]
+    for name in metrics:
+        cells = []
+        for i, r in table.iterrows():
+            err = r.get(f"{name}_rel_error")
+            cells.append(_fmt(r[name]) + ("" if i == reference or not isinstance(err, float) or not math.isfinite(err)
+                                          else f" ({100 * err:+.1f} %)"))
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    failed = table[table["state"] != "done"]
+    for _, r in failed.iterrows():
+        lines.append(f"\n{field} = {_fmt(r[field])} failed: {r.get('reason', '')}")
+    return "\n".join(lines) + "\n"
+
+
+def figure(table: pd.DataFrame, field: str, metric: str, reference: int, out: Path) -> Path:
+    from . import plots
+
+    done = table[table["state"] == "done"]
+    time_column = "lammps_time_s" if done["lammps_time_s"].notna().all() else "wall_time_s"
+    return plots.speed_against_error(
+        done[field], done[metric], done[time_column], done[f"{metric}_rel_error"], out,
+        field_label=field, metric_label=metric, time_label=time_column.replace("_s", " (s)").replace("_", " "),
+        reference_value=table.at[reference, field])
