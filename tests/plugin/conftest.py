@@ -12,9 +12,10 @@ def plugin(cache_dir):
     return plugin_path()
 
 
-def two_disks(plugin, log, r_a, r_b, gap, bond_style, bond_coeff, dt=1e-8, kn_contact=1e10):
+def two_disks(plugin, log, r_a, r_b, gap, bond_style, bond_coeff, dt=1e-8, kn_contact=1e10,
+              special="lj 1 1 1 coul 1 1 1"):
     """Disk 1 at the origin, disk 2 on +x at r_a + r_b + gap, bonded; no integrator: tests move
-    what they move. The contact (granular hooke, friction 0.5) acts in parallel."""
+    what they move. The contact (granular hooke, friction 0.5) sees bonded pairs by `special`."""
     lmp = open_lammps(log=str(log))
     L = r_a + r_b + gap
     for line in f"""
@@ -36,7 +37,7 @@ def two_disks(plugin, log, r_a, r_b, gap, bond_style, bond_coeff, dt=1e-8, kn_co
         group b id 2
         pair_style granular
         pair_coeff * * hooke {kn_contact!r} 0.5 tangential linear_history {0.4 * kn_contact!r} 1.0 0.5 damping coeff_restitution
-        special_bonds lj 1 1 1 coul 1 1 1
+        special_bonds {special}
         bond_style {bond_style}
         bond_coeff 1 {bond_coeff}
         create_bonds single/bond 1 1 2

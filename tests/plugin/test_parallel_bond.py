@@ -26,8 +26,10 @@ def geometry(r_a, r_b):
 
 def read_breaks(path):
     rows = [l.split() for l in path.read_text().splitlines() if l and not l.startswith("#")]
+    # the ninth column: sigma_n for dem/parallel, the segment for dem/flatjoint
     return [dict(time=float(r[0]), x=float(r[1]), y=float(r[2]), mode=int(r[3]), a=int(r[4]), b=int(r[5]),
-                 sigma=float(r[6]), tau=float(r[7]), sigma_n=float(r[8])) for r in rows]
+                 sigma=float(r[6]), tau=float(r[7]), sigma_n=float(r[8]), segment=int(float(r[8])))
+            for r in rows]
 
 
 def test_normal_stiffness(plugin, tmp_path):

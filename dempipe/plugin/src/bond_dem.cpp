@@ -86,10 +86,10 @@ void BondDem::init_style()
   if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag)
     error->all(FLERR, "bond_style {} needs radius, omega and torque (atom_style bpm/sphere)",
                style_name);
+  // the granular pair styles weigh bonded pairs by special_lj only
   const double want = contact_in_parallel() ? 1.0 : 0.0;
-  if (force->special_lj[1] != want || force->special_coul[1] != want)
-    error->all(FLERR, "bond_style {}: set special_bonds lj {} 1 1 coul {} 1 1 ({})", style_name,
-               want, want,
+  if (force->special_lj[1] != want)
+    error->all(FLERR, "bond_style {}: set special_bonds lj {} 1 1 ({})", style_name, want,
                contact_in_parallel() ? "it acts in parallel with the contact: bonded disks still touch"
                                      : "it replaces the contact between its disks while it exists");
   if (comm->ghost_velocity == 0) error->all(FLERR, "bond_style {} needs comm_modify vel yes", style_name);

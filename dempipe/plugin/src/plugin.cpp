@@ -1,6 +1,7 @@
 /* dempipe's LAMMPS plugin: registers the dem bond styles and their state fix. */
 #include "plugin_abi.h"
 
+#include "bond_dem_flatjoint.h"
 #include "bond_dem_parallel.h"
 #include "fix_dem_bond_state.h"
 
@@ -13,6 +14,11 @@ using namespace LAMMPS_NS;
 static Bond *make_parallel(LAMMPS *lmp)
 {
   return new BondDemParallel(lmp);
+}
+
+static Bond *make_flatjoint(LAMMPS *lmp)
+{
+  return new BondDemFlatJoint(lmp);
 }
 
 static Fix *make_state(LAMMPS *lmp, int narg, char **arg)
@@ -32,6 +38,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   d.name = "dem/parallel";
   d.info = "linear parallel bond, 2D (Potyondy & Cundall 2004)";
   d.creator.force = reinterpret_cast<dem_factory_force *>(&make_parallel);
+  reg(&d, lmp);
+
+  d.name = "dem/flatjoint";
+  d.info = "flat-joint contact, 2D (Potyondy 2012)";
+  d.creator.force = reinterpret_cast<dem_factory_force *>(&make_flatjoint);
   reg(&d, lmp);
 
   d.style = "fix";

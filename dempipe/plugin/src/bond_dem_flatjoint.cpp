@@ -1,0 +1,255 @@
+/* dempipe: flat-joint contact (Potyondy 2012, as PFC has it; seed 3.5.2, Table 3-1), 2D, disks
+   of unit thickness t.
+
+   Each joint (disks a, b; a the lower atom ID) is a flat interface of length 2R, R = lambda
+   min(r_a, r_b), centred on the contact point (half the gap on each side of the centre line)
+   and normal to n (a->b), cut into N segments of length 2R/N and area A_e = 2R t / N, with
+   centres xi_e along t = z x n. The interface is bonded (every segment bonded, no gap), gapped
+   (unbonded, initial gap g) or slit (unbonded, no gap), drawn once per joint from the fractions
+   phi_B, phi_G (slit: the rest) by a hash of the two atom IDs and the seed, so every rank draws
+   the same (Eq. 3.6). Per segment, each step (seed 3.5.2, steps 1-3):
+     gap        g_e = (L - L0) + g0 - theta xi_e         (theta: relative rotation w_b - w_a
+                                                          integrated; g0 = g for gapped)
+     1. normal  sigma_e = kn g_e (bonded) or kn min(g_e, 0) (unbonded): tension positive; a
+                bonded segment with sigma_e >= sigma_b breaks in tension (sigma_e -> kn min(g_e,0))
+     2. shear   tau_e += -ks Vs dt (trial); bonded: breaks in shear if |tau_e| >=
+                c_b - sigma_e tan(phi_b) (Eq. 3.8), tau_e -> 0; unbonded: |tau_e| limited to
+                mu (-sigma_e) in compression, 0 otherwise (Eq. 3.7: slip)
+     3. force   Fn = sum sigma_e A_e (tension), Fs = sum tau_e A_e, M = sum sigma_e A_e xi_e
+   Force on b: -Fn n + Fs t, torque on b: -l_b Fs + M; on a the opposite force, torque -l_a Fs - M.
+   The joint replaces the contact between its disks (special_bonds lj 0 1 1): it is deleted when
+   the relative displacement of the disks (accumulated shear, opening) exceeds its diameter 2R,
+   and the disks then touch through the pair style again (seed 3.5.1, 3.5.2). Segment breaks and
+   deletions are recorded.
+
+   bond_style dem/flatjoint segments N [record FILE]
+   bond_coeff T kn ks lambda mu gap phi_B phi_G seed sigma_b c_b phi_b_deg
+     kn, ks in Pa/m (stress per gap / per shear displacement), gap in m, sigma_b and c_b in Pa. */
+#include "bond_dem_flatjoint.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "fix_dem_bond_state.h"
+#include "force.h"
+#include "neighbor.h"
+#include "update.h"
+#include "utils.h"
+
+#include <mpi.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+
+BondDemFlatJoint::BondDemFlatJoint(LAMMPS *lmp) :
+    BondDem(lmp, "dem/flatjoint", "DEMPIPE_FLATJOINT_STATE",
+            {"kn", "ks", "lambda", "mu", "gap", "phi_B", "phi_G", "seed", "sigma_b", "c_b", "phi_b_deg"}),
+    nseg(4)
+{
+}
+
+std::string BondDemFlatJoint::record_columns() const
+{
+  return "time_s x_m y_m mode(1=segment_tension,2=segment_shear,3=joint_deleted) id_a id_b "
+         "sigma_Pa tau_Pa segment";
+}
+
+int BondDemFlatJoint::setting(int narg, char **arg, int iarg)
+{
+  if (strcmp(arg[iarg], "segments") != 0 || iarg + 1 >= narg) return 0;
+  nseg = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+  if (nseg < 1 || nseg > kMaxSegments)
+    error->all(FLERR, "bond_style dem/flatjoint: segments = {} (allowed: 1 to {})", nseg, kMaxSegments);
+  return 2;
+}
+
+void BondDemFlatJoint::write_settings(FILE *fp)
+{
+  fwrite(&nseg, sizeof(int), 1, fp);
+}
+
+void BondDemFlatJoint::read_settings(FILE *fp)
+{
+  if (comm->me == 0) utils::sfread(FLERR, &nseg, sizeof(int), 1, fp, nullptr, error);
+  MPI_Bcast(&nseg, 1, MPI_INT, 0, world);
+}
+
+void BondDemFlatJoint::check_coeffs(const double *v)
+{
+  for (int k = 0; k < NCOEFF; k++)
+    if (v[k] < 0.0) error->all(FLERR, "bond_coeff dem/flatjoint: {} = {} must be >= 0", coeff_names[k], v[k]);
+  if (v[KN] <= 0.0 || v[KS] <= 0.0 || v[LAMBDA] <= 0.0)
+    error->all(FLERR, "bond_coeff dem/flatjoint: kn, ks and lambda must be > 0");
+  if (v[PHI_B] + v[PHI_G] > 1.0 + 1e-12)
+    error->all(FLERR, "bond_coeff dem/flatjoint: phi_B + phi_G = {} must be <= 1", v[PHI_B] + v[PHI_G]);
+  if (v[PHI_BOND] >= 90.0) error->all(FLERR, "bond_coeff dem/flatjoint: phi_b_deg = {} must be < 90", v[PHI_BOND]);
+}
+
+void BondDemFlatJoint::init_style()
+{
+  BondDem::init_style();
+  tan_phi.assign(atom->nbondtypes + 1, 0.0);
+  for (int t = 1; t <= atom->nbondtypes; t++) tan_phi[t] = std::tan(coeffs[PHI_BOND][t] * M_PI / 180.0);
+}
+
+int BondDemFlatJoint::draw_kind(tagint a, tagint b, int type) const
+{
+  // a uniform number from the pair's IDs and the seed (a splitmix64 finaliser): every rank
+  // and every run draws the same for the same joint
+  uint64_t z = static_cast<uint64_t>(coeffs[SEED][type]) * 0x9E3779B97F4A7C15ULL;
+  z ^= static_cast<uint64_t>(a) * 0xBF58476D1CE4E5B9ULL + static_cast<uint64_t>(b);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  z ^= z >> 31;
+  const double u = static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+  if (u < coeffs[PHI_B][type]) return BONDED;
+  if (u < coeffs[PHI_B][type] + coeffs[PHI_G][type]) return GAPPED;
+  return SLIT;
+}
+
+void BondDemFlatJoint::compute(int eflag, int vflag)
+{
+  ev_init(eflag, vflag);
+
+  double **x = atom->x, **v = atom->v, **omega = atom->omega;
+  double **f = atom->f, **torque = atom->torque;
+  double *radius = atom->radius;
+  tagint *tag = atom->tag;
+  int **bondlist = neighbor->bondlist;
+  const int nbondlist = neighbor->nbondlist;
+  const int nlocal = atom->nlocal;
+  const int newton_bond = force->newton_bond;
+  // the forces a run's setup recomputes at unchanged positions must not increment the state
+  const double inc = update->setupflag ? 0.0 : update->dt;
+  const int ns = nstate();
+  int ndeleted = 0;
+  double r0max = r0_max;
+
+  double *sv = state->bond_values(bondlist, nbondlist);
+  for (int n = 0; n < nbondlist; n++) {
+    const int type = bondlist[n][2];
+    if (type <= 0) continue;
+    const int i1 = bondlist[n][0], i2 = bondlist[n][1];
+    const int a = tag[i1] < tag[i2] ? i1 : i2;
+    const int b = a == i1 ? i2 : i1;
+    double *s = sv + static_cast<size_t>(n) * ns;
+    double *tau = s + SEG;
+    double *bonded = s + SEG + nseg;
+
+    const double dx = x[b][0] - x[a][0], dy = x[b][1] - x[a][1];
+    const double L = std::sqrt(dx * dx + dy * dy);
+    if (state->fresh(n)) {
+      std::memset(s, 0, sizeof(double) * ns);
+      s[L0] = L;    // the facets meet (or, gapped, stand g apart) as the joint is found
+      const int kind = draw_kind(tag[a], tag[b], type);
+      s[KIND] = kind;
+      for (int e = 0; e < nseg; e++) bonded[e] = kind == BONDED ? 1.0 : 0.0;
+      state->set_initialised(n);
+    }
+    if (s[L0] > r0max) r0max = s[L0];
+    const double inv_L = 1.0 / L;
+    const double nx = dx * inv_L, ny = dy * inv_L;
+    const double tx = -ny, ty = nx;
+    const double ra = radius[a], rb = radius[b];
+    const double la = ra + 0.5 * (L - ra - rb), lb = L - la;
+    const double R = coeffs[LAMBDA][type] * (ra < rb ? ra : rb);
+    const double w = 2.0 * R / nseg;    // segment length; area w x 1 m
+
+    const double dvx = v[b][0] - v[a][0], dvy = v[b][1] - v[a][1];
+    const double vs = dvx * tx + dvy * ty - omega[a][2] * la - omega[b][2] * lb;
+    s[THETA] += (omega[b][2] - omega[a][2]) * inc;
+    s[US] += vs * inc;
+    const double dtau = -coeffs[KS][type] * vs * inc;
+    const double gc = (L - s[L0]) + (s[KIND] == GAPPED ? coeffs[GAP][type] : 0.0);
+
+    // deleted once the disks have moved apart by more than the joint's diameter
+    const double open = gc > 0.0 ? gc : 0.0;
+    if (s[US] * s[US] + open * open > 4.0 * R * R) {
+      if (a < nlocal) {
+        state->record_break(now(), x[a][0] + la * nx, x[a][1] + la * ny, 3, tag[a], tag[b], 0.0, 0.0, -1.0);
+        ndeleted++;
+      }
+      bondlist[n][2] = 0;
+      remove_bond(i1, i2);
+      state->forget(n);
+      continue;
+    }
+
+    const double kn = coeffs[KN][type], mu = coeffs[MU][type];
+    const double sigma_b = coeffs[SIGMA_B][type], c_b = coeffs[COH_B][type], tphi = tan_phi[type];
+    double fn = 0.0, fs = 0.0, mom = 0.0;
+    for (int e = 0; e < nseg; e++) {
+      const double xi = -R + (e + 0.5) * w;
+      const double g = gc - s[THETA] * xi;
+      const double closed = g < 0.0 ? kn * g : 0.0;    // unbonded: compression only
+      double sig = bonded[e] != 0.0 ? kn * g : closed;
+      int mode = 0;
+      if (bonded[e] != 0.0 && sig >= sigma_b) {    // step 1: tension break
+        bonded[e] = 0.0;
+        mode = 1;
+        sig = closed;
+      }
+      double t = tau[e] + dtau;    // step 2: trial shear stress
+      double recorded = t;         // a shear break records the stress that broke it
+      if (bonded[e] != 0.0) {
+        if (std::fabs(t) >= c_b - sig * tphi) {    // Eq. 3.8: shear break
+          bonded[e] = 0.0;
+          mode = 2;
+          t = 0.0;
+        }
+      } else {
+        const double limit = sig < 0.0 ? -mu * sig : 0.0;    // Eq. 3.7: slip
+        if (std::fabs(t) > limit) t = std::copysign(limit, t);
+      }
+      tau[e] = t;
+      if (mode && a < nlocal)
+        state->record_break(now(), x[a][0] + la * nx + xi * tx, x[a][1] + la * ny + xi * ty, mode,
+                            tag[a], tag[b], sig, recorded, e);
+      fn += sig * w;    // step 3
+      fs += t * w;
+      mom += sig * w * xi;
+    }
+
+    const double fbx = -fn * nx + fs * tx, fby = -fn * ny + fs * ty;
+    if (newton_bond || b < nlocal) {
+      f[b][0] += fbx;
+      f[b][1] += fby;
+      torque[b][2] += -lb * fs + mom;
+    }
+    if (newton_bond || a < nlocal) {
+      f[a][0] -= fbx;
+      f[a][1] -= fby;
+      torque[a][2] += -la * fs - mom;
+    }
+    if (evflag) ev_tally_xyz(a, b, nlocal, newton_bond, 0.0, -fbx, -fby, 0.0, -dx, -dy, 0.0);
+  }
+  r0_max = r0max;
+  count_removed(ndeleted);
+}
+
+double BondDemFlatJoint::single(int type, double rsq, int i, int j, double &fforce)
+{
+  // the normal force from the segments' gaps (for compute bond/local): fforce is F / r
+  fforce = 0.0;
+  if (type <= 0 || !state) return 0.0;
+  const int loc = i < atom->nlocal ? i : j;
+  const int oth = loc == i ? j : i;
+  state->sync();
+  const int k = state->slot_of(loc, atom->tag[oth]);
+  if (k < 0) return 0.0;
+  const double *s = state->values(loc, k);
+  const double L = std::sqrt(rsq);
+  const double R = coeffs[LAMBDA][type] * std::fmin(atom->radius[i], atom->radius[j]);
+  const double w = 2.0 * R / nseg;
+  const double gc = (L - s[L0]) + (s[KIND] == GAPPED ? coeffs[GAP][type] : 0.0);
+  double fn = 0.0;
+  for (int e = 0; e < nseg; e++) {
+    const double g = gc - s[THETA] * (-R + (e + 0.5) * w);
+    fn += (s[SEG + nseg + e] != 0.0 || g < 0.0 ? coeffs[KN][type] * g : 0.0) * w;
+  }
+  fforce = -fn / L;
+  return 0.0;
+}

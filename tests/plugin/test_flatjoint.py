@@ -1,0 +1,202 @@
+"""dem/flatjoint (seed 3.5.2, Table 3-1; Potyondy 2012) against hand-computed values: two disks of
+unit thickness, interface 2R = 2 lambda min(r_a, r_b) cut into N segments of length w = 2R/N."""
+
+import math
+
+import numpy as np
+import pytest
+
+from tests.plugin.conftest import forces, two_disks
+from tests.plugin.test_parallel_bond import read_breaks
+
+pytestmark = pytest.mark.engine
+
+N = 4
+KN, KS = 2e13, 8e12          # Pa/m
+LAM, MU, GAP = 0.9, 0.5, 2e-7
+SIGMA_B, C_B, PHI_B = 1e7, 2e7, 30.0
+R_A, R_B = 1e-3, 0.8e-3
+R = LAM * min(R_A, R_B)
+W = 2 * R / N
+XI = -R + (np.arange(N) + 0.5) * W            # segment centres along the interface
+I_N = float(np.sum(XI ** 2) * W)              # = (2R)^3 / 12 (1 - 1/N^2)
+CONTACT = "lj 0 1 1 coul 1 1 1"               # the joint replaces the contact while it exists
+
+
+def joint(plugin, tmp_path, kind="bonded", gap=0.0, dt=1e-8, r_b=R_B):
+    fractions = {"bonded": "1 0", "gapped": "0 1", "slit": "0 0"}[kind]
+    coeff = f"{KN!r} {KS!r} {LAM!r} {MU!r} {GAP!r} {fractions} 7 {SIGMA_B!r} {C_B!r} {PHI_B!r}"
+    style = f"dem/flatjoint segments {N} record {tmp_path / 'breaks.txt'}"
+    return two_disks(plugin, tmp_path / "log", R_A, r_b, gap, style, coeff, dt=dt, special=CONTACT)
+
+
+def test_bending_inertia_of_the_segments():
+    assert I_N == pytest.approx((2 * R) ** 3 / 12 * (1 - 1 / N ** 2), rel=1e-12)
+
+
+def test_normal_and_shear_stiffness(plugin, tmp_path):
+    lmp = joint(plugin, tmp_path)
+    for d in (1e-8, -3e-8):  # tension, then compression: the same stiffness while bonded
+        lmp.command(f"displace_atoms b move {d!r} 0 0 units box")
+        lmp.command("run 0 post no")
+        total = 1e-8 if d > 0 else -2e-8
+        f, t = forces(lmp)
+        assert f[1, 0] == pytest.approx(-KN * 2 * R * total, rel=1e-9)
+        assert np.all(np.abs(t) < 1e-12)
+    lmp.command("displace_atoms b move 2e-8 0 0 units box")  # back to the reference
+    v, dt, n = 1e-3, 1e-8, 1000
+    lmp.command(f"fix slide b move linear 0 {v!r} 0")
+    lmp.command(f"run {n} post no")
+    f, t = forces(lmp)
+    fs = -KS * 2 * R * v * dt * n
+    assert f[1, 1] == pytest.approx(fs, rel=1e-4)
+    assert t[1] == pytest.approx(-R_B * fs, rel=1e-3) and t[0] == pytest.approx(-R_A * fs, rel=1e-3)
+    lmp.close()
+
+
+def test_bending_stiffness(plugin, tmp_path):
+    r = 1e-3
+    lmp = joint(plugin, tmp_path, r_b=r)
+    w, dt, n = 0.5, 1e-8, 1000
+    lmp.command(f"set atom 1 omega 0 0 {-w!r}")
+    lmp.command(f"set atom 2 omega 0 0 {w!r}")
+    lmp.command(f"run {n} post no")
+    f, t = forces(lmp)
+    r_j = LAM * r
+    xi = -r_j + (np.arange(N) + 0.5) * 2 * r_j / N
+    m = -KN * 2 * w * dt * n * float(np.sum(xi ** 2) * 2 * r_j / N)
+    assert t[1] == pytest.approx(m, rel=1e-9) and t[0] == pytest.approx(-m, rel=1e-9)
+    assert np.all(np.abs(f) < 1e-6 * abs(m) / r)
+    lmp.close()
+
+
+def _run_until(lmp, cond, max_blocks, block=1):
+    for _ in range(max_blocks):
+        lmp.command(f"run {block} post no")
+        if cond():
+            return
+    raise AssertionError("never happened")
+
+
+def test_tensile_break_then_still_resists_rotation_in_compression(plugin, tmp_path):
+    """All segments break together at sigma_b (equal gaps); the broken joint then carries no
+    tension, but pushed together its flat faces still resist a relative rotation (seed 3.5.1)."""
+    lmp = joint(plugin, tmp_path)
+    v, dt = 0.1, 1e-8
+    lmp.command(f"fix pull b move linear {v!r} 0 0")
+    peak = [0.0]
+
+    def broke():
+        f, _ = forces(lmp)
+        if f[1, 0] < 0:
+            peak[0] = max(peak[0], -f[1, 0])
+        return lmp.extract_fix("DEMPIPE_FLATJOINT_STATE", 0, 1, 0) > 0
+    _run_until(lmp, broke, 2000)
+    step_f = KN * 2 * R * v * dt
+    assert SIGMA_B * 2 * R - 1.001 * step_f <= peak[0] < SIGMA_B * 2 * R
+    assert lmp.extract_fix("DEMPIPE_FLATJOINT_STATE", 0, 1, 0) == N  # every segment, in tension
+    assert lmp.get_thermo("bonds") == 1  # the joint stays: no displacement beyond its diameter
+    lmp.command("unfix pull")
+    lmp.command("run 0 post no")
+    f, _ = forces(lmp)
+    assert np.all(f == 0.0)  # open: no tension
+    # push the faces into each other by delta and turn disk 2 by a small theta: every segment
+    # stays closed (|theta xi| < delta), so the moment is -kn theta I_N
+    x = lmp.numpy.extract_atom("x")
+    ids = lmp.numpy.extract_atom("id")
+    opening = float(x[ids == 2, 0][0]) - (R_A + R_B)
+    delta = 2e-8
+    lmp.command(f"displace_atoms b move {-(opening + delta)!r} 0 0 units box")
+    w, n = 0.2, 50
+    lmp.command(f"set atom 2 omega 0 0 {w!r}")
+    lmp.command(f"run {n} post no")
+    f, t = forces(lmp)
+    theta = w * dt * n
+    assert theta * R < delta
+    assert f[1, 0] == pytest.approx(KN * 2 * R * delta, rel=1e-3)
+    mom = -KN * theta * I_N
+    # torque on disk 2: the moment, plus the shear the spin makes at the contact point
+    fs = f[1, 1]
+    assert t[1] == pytest.approx(-R_B * fs + mom, rel=1e-3)
+    assert abs(mom) > 0.1 * abs(t[1])
+    lmp.command("run 0 post yes")
+    recs = read_breaks(tmp_path / "breaks.txt")
+    assert sorted(r["segment"] for r in recs) == list(range(N)) and {r["mode"] for r in recs} == {1}
+    lmp.close()
+
+
+@pytest.mark.parametrize("sigma_n", [-4e6, 5e6, 2e7])
+def test_shear_break_on_the_mohr_coulomb_line(plugin, tmp_path, sigma_n):
+    """Under a normal stress (tension negative) the bonded segments break in shear when
+    |tau| reaches c_b + sigma_n tan(phi_b) (Eq. 3.8)."""
+    lmp = joint(plugin, tmp_path, gap=5e-6)
+    v, dt = 0.1, 1e-8
+    lmp.command(f"displace_atoms b move {-sigma_n / KN!r} 0 0 units box")
+    lmp.command(f"fix slide b move linear 0 {v!r} 0")
+    _run_until(lmp, lambda: lmp.extract_fix("DEMPIPE_FLATJOINT_STATE", 0, 1, 1) > 0, 20000)
+    lmp.command("run 0 post yes")
+    recs = read_breaks(tmp_path / "breaks.txt")
+    assert len(recs) == N and {r["mode"] for r in recs} == {2}
+    step_tau = KS * v * dt
+    for rec in recs:
+        sig = -rec["sigma"]  # compression positive
+        assert sig == pytest.approx(sigma_n, abs=0.01 * abs(sigma_n))
+        strength = C_B + sig * math.tan(math.radians(PHI_B))
+        assert strength <= abs(rec["tau"]) < strength + 1.01 * step_tau
+    f, _ = forces(lmp)
+    # after the break: unbonded segments slide at mu sigma_n in compression, nothing in tension
+    expect = MU * sigma_n * 2 * R if sigma_n > 0 else 0.0
+    assert abs(f[1, 1]) <= expect * 1.02 + 1e-9
+    lmp.close()
+
+
+def test_slit_carries_compression_and_friction_not_tension(plugin, tmp_path):
+    lmp = joint(plugin, tmp_path, kind="slit")
+    lmp.command("displace_atoms b move 1e-8 0 0 units box")
+    lmp.command("run 0 post no")
+    f, _ = forces(lmp)
+    assert np.all(f == 0.0)
+    delta = 2e-8
+    lmp.command(f"displace_atoms b move {-1e-8 - delta!r} 0 0 units box")
+    lmp.command("run 0 post no")
+    f, _ = forces(lmp)
+    fn = KN * 2 * R * delta
+    assert f[1, 0] == pytest.approx(fn, rel=1e-9)
+    lmp.command("fix slide b move linear 0 0.1 0")
+    lmp.command("run 500 post no")  # 5e-7 m of sliding: far past the elastic shear
+    f, _ = forces(lmp)
+    assert f[1, 1] == pytest.approx(-MU * fn, rel=2e-2)  # Coulomb limit, against the sliding
+    assert lmp.get_thermo("bonds") == 1
+    lmp.close()
+
+
+def test_gapped_carries_nothing_until_the_gap_closes(plugin, tmp_path):
+    lmp = joint(plugin, tmp_path, kind="gapped")
+    for closing, expect in ((0.5 * GAP, 0.0), (GAP + 3e-8, KN * 2 * R * 3e-8)):
+        lmp.command(f"displace_atoms b move {-closing!r} 0 0 units box")
+        lmp.command("run 0 post no")
+        f, _ = forces(lmp)
+        assert f[1, 0] == pytest.approx(expect, rel=1e-6, abs=1e-9)
+        lmp.command(f"displace_atoms b move {closing!r} 0 0 units box")
+    lmp.close()
+
+
+def test_deleted_past_its_diameter_then_the_contact_acts(plugin, tmp_path):
+    """A slit joint slid past its diameter is deleted (bond count drops); the disks then meet
+    through the ordinary contact again."""
+    lmp = joint(plugin, tmp_path, kind="slit", dt=1e-7)
+    lmp.command("fix slide b move linear 0 10.0 0")  # 1e-6 m per step
+    _run_until(lmp, lambda: lmp.get_thermo("bonds") == 0, 40, block=100)
+    lmp.command("unfix slide")
+    # bring disk 2 back beside disk 1, overlapping by 1e-7: only the pair contact acts now
+    x = lmp.numpy.extract_atom("x")
+    ids = lmp.numpy.extract_atom("id")
+    dx, dy = float(x[ids == 2, 0][0]), float(x[ids == 2, 1][0])
+    lmp.command(f"displace_atoms b move {R_A + R_B - 1e-7 - dx!r} {-dy!r} 0 units box")
+    lmp.command("run 0 post no")
+    f, _ = forces(lmp)
+    assert f[1, 0] == pytest.approx(1e10 * 1e-7, rel=1e-6)
+    lmp.command("run 0 post yes")
+    (rec,) = [r for r in read_breaks(tmp_path / "breaks.txt") if r["mode"] == 3]
+    assert lmp.extract_fix("DEMPIPE_FLATJOINT_STATE", 0, 1, 2) == 1
+    lmp.close()
