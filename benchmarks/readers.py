@@ -5,7 +5,8 @@ A real LAMMPS run writes the dump: 40,000 disks on a square lattice with random 
 dump kind (none, text, gzipped text, binary) so the wall time of each run says what writing that
 kind costs LAMMPS (its "Output" section of the timing breakdown too). Then each reader reads all
 frames, best of REPEATS, one after the other. Usage:
-python benchmarks/readers.py [REPEATS]   (default 2)
+python benchmarks/readers.py [REPEATS] [--keep DIR]   (default 2; --keep: write the dumps into DIR
+                                                       once and read them from there on later calls)
 """
 
 from __future__ import annotations
@@ -53,7 +54,11 @@ def write_dumps(work: Path) -> dict[str, dict]:
     out = {}
     for kind, name in (("none", None), ("text", "dump.txt"), ("gz", "dump.txt.gz"), ("binary", "dump.bin")):
         folder = work / kind
-        folder.mkdir()
+        if (folder / "log.lammps").exists() and (name is None or (folder / name).exists()):
+            out[kind] = {"wall_s": float("nan"), "output_s": read_log(folder / "log.lammps").runs[-1].breakdown["Output"],
+                         "file": folder / name if name else None}
+            continue  # kept from an earlier call: its wall time is not known
+        folder.mkdir(parents=True, exist_ok=True)
         dump = f"dump            d all custom {EVERY} {name} {COLUMNS}" if name else ""
         (folder / "in.lammps").write_text(DECK.format(dump=dump, last=EVERY * (FRAMES - 1)))
         t0 = time.perf_counter()
@@ -114,8 +119,10 @@ def machine() -> str:
 
 
 def main(argv: list[str]) -> None:
+    keep = argv.index("--keep") if "--keep" in argv else None
+    work = Path(argv[keep + 1]) if keep is not None else Path(tempfile.mkdtemp(prefix="dempipe-readers-"))
+    argv = [a for k, a in enumerate(argv) if keep is None or k not in (keep, keep + 1)]
     repeats = int(argv[0]) if argv else 2
-    work = Path(tempfile.mkdtemp(prefix="dempipe-readers-"))
     where = machine()
     written = write_dumps(work)
     text = written["text"]["file"]
@@ -151,7 +158,8 @@ def main(argv: list[str]) -> None:
     print("|---|---|---|---|---|---|---|")
     for reader, kind, size, s, rate, text_rate, fps in rows:
         print(f"| {reader} | {kind} | {size:.0f} | {s:.2f} | {rate:.0f} | {text_rate:.0f} | {fps:.0f} |")
-    shutil.rmtree(work, ignore_errors=True)
+    if keep is None:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 if __name__ == "__main__":

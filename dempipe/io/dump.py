@@ -42,6 +42,7 @@ from ..errors import FileFormatError
 
 INTEGER_COLUMNS = frozenset({"id", "type", "mol", "proc", "procp1", "ix", "iy", "iz", "id1", "id2", "index"})
 _CHUNK = 1 << 25  # bytes read at a time: many frames per read, bounded memory for huge files
+_BATCH = 1 << 22  # text frames smaller than this are parsed together (a parse call costs ~1 ms)
 _BOUNDARY = "pfsm"  # LAMMPS's boundary codes 0..3 in a binary dump
 
 
@@ -155,8 +156,21 @@ def _text_frames(path: Path, fh: BinaryIO) -> Iterator[Frame]:
     yield from _text_frames_in(path, fh, b"", False)
 
 
+@dataclass
+class _Rows:
+    """A located frame whose rows are not parsed yet."""
+
+    step: int
+    n: int
+    meta: tuple  # box, boundary, tilt, time, units
+    columns: list[str]
+    first_row: int  # its first row's line number
+    rows: bytes
+
+
 def _text_frames_in(path: Path, fh: BinaryIO, buf, eof: bool) -> Iterator[Frame]:
     pos, line, units = 0, 1, None
+    batch: list[_Rows] = []  # small frames are parsed together: one call per ~4 MB, not per frame
 
     def more() -> bool:
         nonlocal buf, pos, eof
@@ -169,37 +183,69 @@ def _text_frames_in(path: Path, fh: BinaryIO, buf, eof: bool) -> Iterator[Frame]
         buf, pos = buf[pos:] + chunk, 0
         return True
 
-    while True:
-        # a frame: its ITEM header lines up to `ITEM: ATOMS ...`, then its rows up to the next ITEM
-        head_end = _find_rows_header(buf, pos)
-        data_end = buf.find(b"ITEM:", head_end) if head_end >= 0 else -1
-        if data_end < 0 and not eof:
-            if more():
+    try:
+        while True:
+            # a frame: its ITEM header lines up to `ITEM: ATOMS ...`, then its rows up to the next ITEM
+            head_end = _find_rows_header(buf, pos)
+            data_end = buf.find(b"ITEM:", head_end) if head_end >= 0 else -1
+            if data_end < 0 and more():
                 continue
-        if head_end < 0:
-            if buf[pos:pos + 4096].strip():
-                _text_damage(path, buf, pos, line, None)
-            return
-        if data_end < 0:
-            data_end = len(buf)
-        header = buf[pos:head_end].decode("ascii", "replace").split("\n")[:-1]
-        step, n, box, bounds, tilt, time, units, columns = _parse_header(path, header, line, units)
-        rows = buf[head_end:data_end]
-        first_row = line + len(header)
-        cut = bool(rows) and not rows.endswith(b"\n")  # LAMMPS ends every row with a newline
-        table = {} if cut else _parse_rows(path, rows, columns, first_row)
-        got = len(next(iter(table.values()))) if table else 0
-        if cut or got != n:
-            complete = rows.count(b"\n")
-            at = first_row + min(complete, n)
-            if data_end == len(buf) and complete <= n:
-                raise FileFormatError(f"{path}: line {at}: frame at step {step} is cut off after {complete} of its {n} "
-                                      "rows: the file is truncated", path, at)
-            raise FileFormatError(f"{path}: line {at}: frame at step {step} has {complete + cut} rows where its "
-                                  f"header says {n}", path, at)
-        yield Frame(step, _frame_table(table, columns), box, bounds, tilt, time, units)
-        line = first_row + n
-        pos = data_end
+            if head_end < 0:
+                if buf[pos:pos + 4096].strip():
+                    _text_damage(path, buf, pos, line)
+                break
+            if data_end < 0:
+                data_end = len(buf)
+            header = buf[pos:head_end].decode("ascii", "replace").split("\n")[:-1]
+            step, n, box, bounds, tilt, time, units, columns = _parse_header(path, header, line, units)
+            frame = _Rows(step, n, (box, bounds, tilt, time, units), columns, line + len(header),
+                          buf[head_end:data_end])
+            cut = bool(frame.rows) and not frame.rows.endswith(b"\n")  # LAMMPS ends every row with one
+            small = len(frame.rows) < _BATCH
+            if cut or small:  # a large frame's row count is checked by its parse
+                _check_count(path, frame, frame.rows.count(b"\n"), cut, data_end == len(buf))
+            if batch and (not small or batch[0].columns != columns
+                          or sum(len(f.rows) for f in batch) + len(frame.rows) > _BATCH):
+                yield from _parse_batch(path, batch)
+            batch.append(frame)
+            if not small:
+                yield from _parse_batch(path, batch, data_end == len(buf))
+            line = frame.first_row + n
+            pos = data_end
+    except FileFormatError:
+        yield from _parse_batch(path, batch)  # the complete frames before the damage come first
+        raise
+    yield from _parse_batch(path, batch)
+
+
+def _check_count(path: Path, frame: _Rows, complete: int, cut: bool, at_end: bool) -> None:
+    if complete == frame.n and not cut:
+        return
+    at = frame.first_row + min(complete, frame.n)
+    if at_end and complete <= frame.n:
+        raise FileFormatError(f"{path}: line {at}: frame at step {frame.step} is cut off after {complete} of its "
+                              f"{frame.n} rows: the file is truncated", path, at)
+    raise FileFormatError(f"{path}: line {at}: frame at step {frame.step} has {complete + cut} rows where its "
+                          f"header says {frame.n}", path, at)
+
+
+def _parse_batch(path: Path, batch: list[_Rows], at_end: bool = False) -> Iterator[Frame]:
+    """Parse the batch's frames (one call when they parse cleanly together), empty the batch."""
+    frames, batch[:] = list(batch), []
+    if not frames:
+        return
+    columns = frames[0].columns
+    table = _fast_rows(b"".join(f.rows for f in frames) if len(frames) > 1 else frames[0].rows, columns)
+    if table is None:  # one by one: the careful path names the line of a bad row
+        tables = [_careful_rows(path, f.rows, f.columns, f.first_row) for f in frames]
+    else:
+        got = len(table[columns[0]]) if columns else 0
+        if got != sum(f.n for f in frames):  # only a large frame comes here unchecked
+            _check_count(path, frames[0], frames[0].rows.count(b"\n"), False, at_end)
+        ends = np.cumsum([0] + [f.n for f in frames])
+        tables = [{c: v[ends[k]:ends[k + 1]] for c, v in table.items()} for k in range(len(frames))]
+    for f, t in zip(frames, tables):
+        yield Frame(f.step, _frame_table(t, f.columns), *f.meta)
 
 
 def _find_rows_header(buf: bytes, pos: int) -> int:
@@ -266,26 +312,37 @@ def _number(path: Path, item, kind):
         raise FileFormatError(f"{path}: line {at + 1}: expected a number, got {values[0][:60]!r}", path, at + 1) from None
 
 
-def _parse_rows(path: Path, rows: bytes, columns: list[str], first_row: int) -> dict[str, np.ndarray]:
-    """The rows of one frame as one array per column: polars' CSV reader, all float64 (ids are
-    exact below 2**53); a frame it cannot read that way (padded formats, string columns) goes
-    to pandas' whitespace parser; a row neither can read is reported by its line."""
+def _fast_rows(rows: bytes, columns: list[str]) -> Optional[dict[str, np.ndarray]]:
+    """The rows as one float64 array per column by polars' CSV reader (ids are exact below
+    2**53), or None where it cannot read them so (padded formats, text columns, a bad row)."""
     if not columns:
-        raise FileFormatError(f"{path}: line {first_row - 1}: the ITEM line names no columns", path, first_row - 1)
+        return None
     if not rows:
         return {c: np.empty(0) for c in columns}
     import polars as pl  # noqa: PLC0415 - costs 0.4 s at import; only readers of text dumps need it
 
     eol = rows.find(b"\n")
-    ragged = rows[eol - 1:eol] == b" "  # older LAMMPS ended each row with a space
+    schema = {c: pl.Float64 for c in columns}
+    if rows[eol - 1:eol] == b" ":  # LAMMPS ends `dump local` rows (and older dumps' rows) with a space
+        schema[" end"] = pl.String  # the empty field after it; no LAMMPS column name has a space
     try:
-        table = pl.read_csv(rows, separator=" ", has_header=False, new_columns=columns,
-                            schema={c: pl.Float64 for c in columns}, truncate_ragged_lines=ragged)
-        series = [table.get_column(c) for c in columns]
-        if not any(v.null_count() for v in series):  # a short row gives nulls
-            return {c: v.to_numpy() for c, v in zip(columns, series)}
-    except Exception:  # noqa: BLE001 - any failure: the careful path below finds or reads the row
-        pass
+        table = pl.read_csv(rows, separator=" ", has_header=False, schema=schema)
+    except Exception:  # noqa: BLE001 - any failure: the careful path finds or reads the row
+        return None
+    series = [table.get_column(c) for c in columns]
+    if any(v.null_count() for v in series):  # a short row gives nulls
+        return None
+    return {c: v.to_numpy() for c, v in zip(columns, series)}
+
+
+def _careful_rows(path: Path, rows: bytes, columns: list[str], first_row: int) -> dict[str, np.ndarray]:
+    """One frame's rows by polars, else by pandas' whitespace parser (padded formats, text
+    columns such as `element`) after a check that names the line of a bad row."""
+    if not columns:
+        raise FileFormatError(f"{path}: line {first_row - 1}: the ITEM line names no columns", path, first_row - 1)
+    table = _fast_rows(rows, columns)
+    if table is not None:
+        return table
     _check_rows(path, rows, columns, first_row)
     frame = pd.read_csv(io.BytesIO(rows), sep=r"\s+", header=None, names=columns, engine="c")
     return {c: frame[c].to_numpy() for c in columns}
@@ -337,7 +394,7 @@ def _frame_table(table: dict[str, np.ndarray], columns: list[str]) -> pd.DataFra
     return pd.DataFrame(out, copy=False)
 
 
-def _text_damage(path: Path, buf: bytes, pos: int, line: int, step) -> None:
+def _text_damage(path: Path, buf: bytes, pos: int, line: int) -> None:
     """Raise for a tail that is not a complete frame: a header cut off or not a dump at all."""
     tail = buf[pos:pos + 200].decode("ascii", "replace")
     first = tail.split("\n", 1)[0]
