@@ -236,14 +236,17 @@ def _parse_batch(path: Path, batch: list[_Rows], at_end: bool = False) -> Iterat
         return
     columns = frames[0].columns
     table = _fast_rows(b"".join(f.rows for f in frames) if len(frames) > 1 else frames[0].rows, columns)
-    if table is None:  # one by one: the careful path names the line of a bad row
-        tables = [_careful_rows(path, f.rows, f.columns, f.first_row) for f in frames]
-    else:
-        got = len(table[columns[0]]) if columns else 0
-        if got != sum(f.n for f in frames):  # only a large frame comes here unchecked
-            _check_count(path, frames[0], frames[0].rows.count(b"\n"), False, at_end)
+    if table is not None and len(table[columns[0]]) == sum(f.n for f in frames):
         ends = np.cumsum([0] + [f.n for f in frames])
         tables = [{c: v[ends[k]:ends[k + 1]] for c, v in table.items()} for k in range(len(frames))]
+    else:  # one by one: the careful path names the line of a bad row
+        tables = [_careful_rows(path, f.rows, f.columns, f.first_row) for f in frames]
+        for f, t in zip(frames, tables):
+            got = len(t[f.columns[0]])
+            if got != f.n:
+                _check_count(path, f, f.rows.count(b"\n"), False, at_end)
+                raise FileFormatError(f"{path}: line {f.first_row}: frame at step {f.step}: {got} rows read where "
+                                      f"its header says {f.n} (blank or malformed lines)", path, f.first_row)
     for f, t in zip(frames, tables):
         yield Frame(f.step, _frame_table(t, f.columns), *f.meta)
 
