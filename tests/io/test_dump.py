@@ -140,3 +140,23 @@ def test_truncated_binary_and_gz_dumps(lammps_outputs, tmp_path):
     with pytest.warns(UserWarning):
         kept = read_dump(tmp_path / "short.txt.gz", partial=True)
     assert 1 <= len(kept) < 5 and all(a.atoms.equals(b.atoms) for a, b in zip(kept, full))
+
+
+@pytest.mark.parametrize("rows, line, message", [
+    ("1 0 0.1 0\n\n3 1 0.3 0\n", 11, "0 values where the ITEM line names 4"),      # a blank row
+    ("1 0 0.1 0\n2 1 0.2 0\n3 1 0.3 0\n", 12, "has 3 rows where its header says 2"),
+    ("1 0 0.1 0\n2 1\n", 11, "2 values where the ITEM line names 4"),
+])
+def test_malformed_rows_name_their_line(tmp_path, rows, line, message):
+    f = tmp_path / "d.txt"
+    n = 3 if "\n\n" in rows else 2
+    f.write_text(FRAME.format(step=0, n=n, rows=rows) + FRAME.format(step=1, n=1, rows="1 1 0.5 0\n"))
+    with pytest.raises(FileFormatError, match=f"line {line}: .*{message}"):
+        read_dump(f)
+
+
+def test_nan_and_inf_values_are_read(tmp_path):
+    f = tmp_path / "d.txt"
+    f.write_text(FRAME.format(step=0, n=3, rows="1 1 nan 0\n2 1 -nan 0\n3 1 inf -inf\n"))
+    x = read_dump(f)[0].atoms
+    assert x["x"].isna().tolist() == [True, True, False] and x["y"].tolist()[2] == -np.inf
