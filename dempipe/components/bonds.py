@@ -24,6 +24,17 @@ uses the specimen's mean disk radius r (A = 2 lambda r t, L = 2 r, I = t (2 lamb
   when sigma = Fn/A + |M| R / I >= sigma_c (tension) or tau = |Fs| / A >= c + sigma_n tan(phi)
   (shear; c = tau_c, phi = the bond's friction_angle, sigma_n = -Fn/A compression positive).
   Each break is recorded (time, contact point, mode) by the plugin.
+* ``flatjoint`` -- `dem/flatjoint`, the same plugin: the flat joint (seed 3.5.2, Table 3-1) as
+  PFC has it. An interface of length 2R, R = lambda min(r1, r2), cut into `segments` N pieces;
+  each joint bonded, gapped (gap g) or slit by the fractions phi_B, phi_G; per segment normal
+  stress kn x gap (tension only while bonded, up to sigma_b), shear stress incremental with ks,
+  bonded strength c_b + sigma_n tan(phi_b) (Eq. 3.8), unbonded slip at mu sigma_n (Eq. 3.7); the
+  moment comes from the segments' stresses, so a broken joint still resists rotation in
+  compression. kn = E_b / (2 r), ks = kn / (kn/ks) in Pa/m as for `parallel`; sigma_b, c_b,
+  phi_b are the bond's tensile_strength, shear_strength, friction_angle. The joint replaces the
+  contact between its disks (special_bonds lj 0) and is deleted, giving the contact back, once
+  the disks have moved apart by more than its diameter. lambda is fixed (the seed's "reduced
+  from a maximum to keep the micro-structure valid", Figure 3.9, is not done).
 """
 
 from __future__ import annotations
@@ -108,6 +119,30 @@ def parallel_coefficients(bond, geom: BondGeometry) -> dict:
     }
 
 
+def flatjoint_coefficients(bond, geom: BondGeometry) -> dict:
+    lam, r, t = bond.radius_multiplier, geom.mean_radius, THICKNESS
+    kn = bond.modulus / (2.0 * r)
+    ks = kn / bond.stiffness_ratio
+    area = 2.0 * lam * r * t  # of a joint between two mean disks: for the time step
+    inertia = t * (2.0 * lam * r) ** 3 / 12.0
+    return {
+        "segments": bond.segments,
+        "kn": kn,
+        "ks": ks,
+        "lambda": lam,
+        "mu": bond.joint_friction,
+        "gap": bond.gap,
+        "phi_bonded": bond.bonded_fraction,
+        "phi_gapped": bond.gapped_fraction,
+        "seed": bond.joint_seed,
+        "sigma_b": bond.tensile_strength,
+        "c_b": bond.shear_strength,
+        "phi_b_deg": bond.friction_angle,
+        "k_max": max(kn, ks) * area,
+        "k_rot_max": kn * inertia,
+    }
+
+
 @dataclass(frozen=True)
 class BondModel:
     name: str
@@ -127,4 +162,6 @@ BOND_MODELS: dict[str, BondModel] = {
     # its style is in the plugin, loaded by the deck itself: nothing to ask the engine for first
     "parallel": BondModel("parallel", "_bond_parallel.j2", (("command", "plugin"),), parallel_coefficients,
                           plugin=True),
+    "flatjoint": BondModel("flatjoint", "_bond_flatjoint.j2", (("command", "plugin"),), flatjoint_coefficients,
+                           plugin=True),
 }

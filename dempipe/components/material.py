@@ -66,11 +66,24 @@ class Bond(Strict):
     shear_strength: float = Field(gt=0, le=1e11, description="bond shear strength (cohesion) tau_c, Pa")
     friction_angle: float = Field(
         0.0, ge=0, lt=90,
-        description="bond friction angle phi, degrees: shear strength c + sigma_n tan(phi) (`parallel` only)")
+        description="bond friction angle phi, degrees: shear strength c + sigma_n tan(phi) (`parallel`, `flatjoint`)")
+    # the flat joint's own parameters (seed Table 3-1); the strengths above are per segment
+    segments: int = Field(4, ge=1, le=16, description="flat-joint segments N per interface (`flatjoint` only)")
+    gap: float = Field(0.0, ge=0, le=1e-2, description="initial gap g of gapped flat joints, m (`flatjoint` only)")
+    bonded_fraction: float = Field(
+        1.0, ge=0, le=1, description="phi_B: fraction of flat joints bonded at installation (`flatjoint` only)")
+    gapped_fraction: float = Field(
+        0.0, ge=0, le=1, description="phi_G: fraction gapped; slit = 1 - phi_B - phi_G (`flatjoint` only)")
+    joint_friction: float = Field(
+        0.5, ge=0, le=10, description="mu of unbonded flat-joint segments, - (`flatjoint` only)")
+    joint_seed: int = Field(1, ge=1, le=2**31 - 1, description="seed of the bonded/gapped/slit draw (`flatjoint` only)")
 
     def model_post_init(self, __context) -> None:
         if self.model not in BOND_MODELS:
             raise ValueError(f"unknown bond model {self.model!r}; allowed: {sorted(BOND_MODELS)}")
+        if self.bonded_fraction + self.gapped_fraction > 1 + 1e-12:
+            raise ValueError(f"bonded_fraction + gapped_fraction = {self.bonded_fraction + self.gapped_fraction:g}; "
+                             "allowed: <= 1 (the rest is slit)")
 
 
 class Targets(Strict):

@@ -1,4 +1,5 @@
-"""dempipe's own LAMMPS plugin: the `dem/parallel` bond style (and its state fix), built on first use.
+"""dempipe's own LAMMPS plugin: the `dem/parallel` and `dem/flatjoint` bond styles (and their
+state fix), built on first use (`python -m dempipe.plugin build` builds it now, `path` says where).
 
 The C++17 sources ship in `dempipe/plugin/src/`. They are compiled once against the headers of
 the pinned LAMMPS wheel (`site-packages/lammps/include/lammps`) and the mpich wheel's
@@ -86,8 +87,8 @@ def compiler() -> str:
         if cand and shutil.which(cand):
             return shutil.which(cand)
     raise PluginUnavailable(
-        "no C++ compiler found ($CXX, g++, c++): the `parallel` bond model runs in dempipe's LAMMPS "
-        "plugin, which is compiled on first use. Install one (Debian/Ubuntu: apt-get install g++) "
+        "no C++ compiler found ($CXX, g++, c++): the `parallel` and `flatjoint` bond models run in "
+        "dempipe's LAMMPS plugin, which is compiled on first use. Install one (Debian/Ubuntu: apt-get install g++) "
         "or choose a native bond model (bond.model = 'rotational' or 'spring')"
     )
 
@@ -146,7 +147,7 @@ def _build(cxx: str, folder: Path, path: Path, quiet: bool) -> None:
     tmp = folder / f".{PLUGIN_NAME}.{os.getpid()}.tmp"
     cmd = _command(cxx, sources, tmp)
     if not quiet:
-        print(f"dempipe: building the LAMMPS plugin (dem/parallel) into {folder} ...", file=sys.stderr, flush=True)
+        print(f"dempipe: building the LAMMPS plugin (dem/parallel, dem/flatjoint) into {folder} ...", file=sys.stderr, flush=True)
     t0 = time.time()
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
