@@ -68,6 +68,7 @@ class CalibrationPlan(Strict):
     aim: float = Field(0.5, gt=0, le=1, description="each search stops within aim x tolerance, leaving room for the re-test, -")
     budget: int = Field(25, ge=1, le=1000, description="simulated tests at most (a confined test counts one per pressure)")
     rounds: int = Field(3, ge=1, le=20, description="passes through the steps at most")
+    max_wall_s: Optional[float] = Field(None, gt=0, description="no new test starts after this many seconds, s (none: no limit)")
     pressures: list[float] = Field([0.0, 2000 * PSI], min_length=2, description="confining pressures of the friction step, Pa")
     strong_factor: float = Field(100.0, ge=2, le=1e6, description="bond strengths x this in the stiffness step (no bond breaks), -")
     stiffness_strain: float = Field(1.0, gt=0, le=20, description="stiffness-step strain limit / (target UCS / target E), -")
@@ -244,6 +245,8 @@ class Calibration:
         already = read_status(Path(self.options.runs_dir) / res.name)["state"] == "done" and not self.options.force
         if not already and self.tests + cost > self.plan.budget:
             raise BudgetSpent(f"the budget of {self.plan.budget} tests is spent ({self.tests} run)")
+        if not already and self.plan.max_wall_s is not None and time.time() - self.t0 > self.plan.max_wall_s:
+            raise BudgetSpent(f"the time budget of {self.plan.max_wall_s:.0f} s is spent ({self.tests} tests run)")
         run = execute(scenario, overrides, self.options)
         if run.reused:
             self.reused += cost

@@ -99,6 +99,7 @@ def show(scenario: str = typer.Argument(..., help="built-in scenario name or a s
 def calibrate(material: str = typer.Argument(..., help="built-in material name or a material file"),
               resolution: Optional[float] = typer.Option(None, "--resolution", help="minimum disk diameter of the lab specimens, m (default 5e-4)"),
               budget: Optional[int] = typer.Option(None, "--budget", help="simulated tests at most (default 25)"),
+              max_time: Optional[float] = typer.Option(None, "--max-time", help="start no test after this many seconds"),
               tolerance: Optional[float] = typer.Option(None, "--tolerance", help="relative tolerance on UCS, E, nu, T (default 0.10)"),
               angle_tolerance: Optional[float] = typer.Option(None, "--angle-tolerance", help="friction angle tolerance, degrees (default 5)"),
               step: List[str] = typer.Option([], "--step", help="run only these steps (stiffness, tensile, ucs, friction; repeatable)"),
@@ -112,7 +113,7 @@ def calibrate(material: str = typer.Argument(..., help="built-in material name o
     from .scenes import RunOptions
 
     try:
-        plan = make_plan(min_diameter=resolution, budget=budget, tolerance=tolerance,
+        plan = make_plan(min_diameter=resolution, budget=budget, max_wall_s=max_time, tolerance=tolerance,
                          angle_tolerance_deg=angle_tolerance, steps=tuple(step) or None)
         opts = RunOptions(ranks=np, runs_dir=runs_dir, cache_dir=cache_dir)
         result, mat, folder = run_calibration(material, plan, opts, echo=typer.echo)
