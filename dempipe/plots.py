@@ -169,18 +169,20 @@ def mohr_circles(sigma3, sigma1, out, *, fit=None, tangents: Optional[Iterable[t
     if fit is not None:
         ax.plot(sn * MPA, mohr.envelope(fit.cohesion_Pa, fit.friction_angle_deg, sn) * MPA, "k-", lw=1.5,
                 label=f"Mohr-Coulomb: $\\phi$ = {fit.friction_angle_deg:.1f}°, c = {fit.cohesion_Pa * MPA:.3g} MPa")
-    for phi, intercept in tangents or ():
+    tangents = list(tangents or ())
+    for phi, intercept in tangents:
         if np.isfinite(phi):
             ax.plot(sn * MPA, mohr.envelope(intercept, phi, sn) * MPA, ":", lw=1, color="0.35")
     if tangents:
-        ax.plot([], [], ":", color="0.35", label="tangent to successive circles")
+        angles = ", ".join("none" if not np.isfinite(phi) else f"{phi:.1f}°" for phi, _ in tangents)
+        ax.plot([], [], ":", color="0.35", label=f"tangent to successive circles: $\\phi$ = {angles}")
     ax.set_xlim(0, s1.max() * 1.05 * MPA)
     ax.set_ylim(0, 0.6 * (s1 - s3).max() * MPA + 1e-12)
     ax.set_aspect("equal")
     ax.set_xlabel("normal stress $\\sigma_n$ (MPa)")
     ax.set_ylabel("shear stress $\\tau$ (MPa)")
     ax.set_title(title)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0))  # beside: the lines fill the axes
     ax.grid(alpha=0.3)
     return _save(fig, out)
 
@@ -205,7 +207,7 @@ def response_surface_contour(predict, x_name: str, x_range: tuple[float, float],
     ax.contour(gx, gy, z, levels=cs.levels, colors="k", linewidths=0.3)
     fig.colorbar(cs, ax=ax, label=z_label)
     if points is not None and len(points):
-        ax.plot(points[x_name], points[y_name], "w^", mec="k", ms=6, label="runs")
+        ax.plot(points[x_name], points[y_name], "w^", mec="k", ms=6, label="runs", clip_on=False, zorder=5)
         ax.legend(fontsize=8)
     ax.set_xlabel(x_label or x_name)
     ax.set_ylabel(y_label or y_name)
@@ -312,7 +314,8 @@ def particles(x, y, radius, out, *, types=None, bonds: Optional[np.ndarray] = No
     the cutter's, in red); ``bonds`` = (n, 2) row indices of bonded pairs, drawn as lines;
     ``path`` = (x, y) of a trajectory overlaid."""
     x, y, r = _arrays(x, y, radius)
-    fig, ax = plt.subplots(figsize=(8, 8 * max(np.ptp(y), 1e-9) / max(np.ptp(x), 1e-9) + 1.0))
+    aspect = max(np.ptp(y), 1e-9) / max(np.ptp(x), 1e-9)
+    fig, ax = plt.subplots(figsize=(8, 8 * aspect + 1.0) if aspect < 1 else (8 / aspect + 1.0, 8))
     colors = np.full(len(x), "0.75", dtype=object)
     if types is not None:
         t = np.asarray(types)

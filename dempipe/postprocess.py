@@ -24,7 +24,7 @@ from .scenes import SCENES, Prepared, Scene
 
 FIGURES = "figures"
 # facts of the run itself, not of its files: kept from the metrics the run wrote
-RUN_FACTS = ("ranks", "wall_time_s", "specimen_disks")
+RUN_FACTS = ("ranks", "wall_time_s", "specimen_disks", "restart")
 
 
 @dataclass

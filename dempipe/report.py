@@ -186,7 +186,8 @@ def run_page(rep: RunReport) -> str:
     body = [f'<p>Folder <span class="state">{_e(rep.path)}</span><br>State: <span class="state">{_e(rep.state)}'
             f"</span></p>", _warnings(rep.warnings)]
     if rep.scenario.get("summary"):
-        body.append(f"<p>{_e(rep.scenario['summary'])}</p>")
+        body.append(f"<p>Scenario summary (the scenario file's own words; --set overrides may differ): "
+                    f"<i>{_e(rep.scenario['summary'])}</i></p>")
     body.append("<h2>Metrics</h2>" + _metrics_table(rep.metrics))
     body.append("<h2>Figures</h2>" + ("".join(_figure(p, p.stem.replace("_", " ")) for p in rep.figures)
                                       or "<p>none</p>"))
@@ -293,6 +294,8 @@ def write_report(run_dirs, out: Optional[Path] = None, force: bool = False) -> P
     dirs = [Path(d) for d in run_dirs]
     if not dirs:
         raise InputError("report: no run folder given")
+    if out is not None and Path(out).is_dir():
+        raise InputError(f"--out {out}: is a folder; allowed: a file name, e.g. {Path(out) / 'report.html'}")
     # a comparison page shows the runs' metrics, not each run's own figures
     reports = [collect(d, force, draw=len(dirs) == 1) for d in dirs]
     if len(reports) == 1:

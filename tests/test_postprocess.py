@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 
 from dempipe import engine
 from dempipe.cli import app
-from dempipe.errors import InputError
+from dempipe.errors import InputError, SimulationError
 from dempipe.postprocess import RUN_FACTS, analyze_run
 from tests.conftest import LAB_QUICK
 
@@ -60,10 +60,26 @@ def test_analyze_recomputes_the_metrics_the_run_wrote(which, small_cuts, small_l
 
 
 @pytest.mark.engine
+def test_a_generated_specimen_is_analysed_and_pictured(small_specimen, tmp_path):
+    assert not small_specimen.metrics["from_cache"]  # the session's first request generates it
+    folder = copy_run(small_specimen, tmp_path)
+    (folder / "metrics.json").unlink()
+    result = analyze_run(folder)
+    assert_same_metrics(result.metrics, small_specimen.metrics)
+    assert [p.name for p in result.figures] == ["specimen.png"] and result.figures[0].stat().st_size > 20000
+    # a folder that loaded its specimen from the cache has no statistics of its own: said, not guessed
+    (folder / "specimen_stats.json").unlink()
+    with pytest.raises(SimulationError, match="loaded its specimen from the cache"):
+        analyze_run(folder, force=True)
+
+
+@pytest.mark.engine
 def test_analyze_keeps_what_only_the_run_knew(small_cuts, tmp_path):
     folder = copy_run(small_cuts[0], tmp_path)
     result = analyze_run(folder, figures=False)
-    assert {k: result.metrics[k] for k in RUN_FACTS} == {k: small_cuts[0].metrics[k] for k in RUN_FACTS}
+    kept = [k for k in RUN_FACTS if k in small_cuts[0].metrics]
+    assert kept == ["ranks", "wall_time_s", "specimen_disks"]
+    assert {k: result.metrics[k] for k in kept} == {k: small_cuts[0].metrics[k] for k in kept}
     assert not (folder / "figures").exists()
 
 

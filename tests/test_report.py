@@ -111,5 +111,10 @@ def test_an_unfinished_folder_is_not_reported(small_cuts, tmp_path):
     assert res.exit_code == 0 and "interrupted by the user" in (folder / "report.html").read_text()
 
 
+def test_out_must_be_a_file(tmp_path):
+    res = dempipe("report", str(tmp_path), "--out", str(tmp_path))
+    assert res.exit_code == 2 and "--out" in res.stderr and "is a folder" in res.stderr
+
+
 def test_flatten_names_fields_as_set_does():
     assert flatten({"a": 1, "b": {"c": 2, "d": {"e": 3}}}) == {"a": 1, "b.c": 2, "b.d.e": 3}

@@ -178,14 +178,39 @@ class SpecimenScene(Scene):
             return self._load_cached(run_dir, cache, prepared, options, t0)
         done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
                                progress=options.progress, label="specimen")
-        stats = json.loads((run_dir / "specimen_stats.json").read_text())
-        metrics = dict(stats)
-        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
-                        "from_cache": False, "specimen_key": key})
-        check_specimen(metrics)
+        metrics = self.analyze(run_dir, scenario, material, prepared)
+        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0})
         store_in_cache(cache, run_dir, metrics)
         metrics["restart"] = str(run_dir / "specimen.restart")
         return metrics
+
+    def end_files(self, prepared: Prepared) -> list[str]:
+        return ["specimen_stats.json"]
+
+    def analyze(self, run_dir: Path, scenario, material, prepared: Prepared) -> dict:
+        """The generation's statistics (specimen_stats.json, written by the deck). A folder that
+        loaded its specimen from the cache has none: the cache entry's metrics.json holds them."""
+        stats = run_dir / "specimen_stats.json"
+        if not stats.exists():
+            raise SimulationError(f"{run_dir}: no specimen_stats.json: this folder loaded its specimen from the "
+                                  f"cache (its metrics.json names the entry, whose metrics.json holds the statistics)")
+        # the key of the deck that ran (the folder's), not of one rendered again from today's templates
+        metrics = dict(json.loads(stats.read_text()), from_cache=False,
+                       specimen_key=engine_key((run_dir / "in.lammps").read_text()))
+        check_specimen(metrics)
+        return metrics
+
+    def figures(self, run_dir: Path, scenario, material, prepared: Prepared, metrics: dict,
+                out_dir: Path) -> list[Path]:
+        from .. import plots
+        from ..io.lammps_data import read_data
+
+        data = read_data(run_dir / "specimen.data")
+        a = data.atoms
+        row = {int(i): k for k, i in enumerate(a["id"])}
+        bonds = [(row[int(i)], row[int(j)]) for i, j in data.bonds if int(i) in row and int(j) in row]
+        return [plots.particles(a["x"], a["y"], a["diameter"] / 2, out_dir / "specimen.png", bonds=bonds,
+                                title=f"Specimen: {len(a)} disks, {len(data.bonds)} bonds (blue)")]
 
     def _load_cached(self, run_dir, cache, prepared, options, t0) -> dict:
         header = "\n".join(l for l in (prepared.decks["in.lammps"].splitlines()) if l.startswith(

@@ -117,3 +117,15 @@ def test_linear_fit_skips_the_unloaded_start(n):
     r = lab.moduli_linear_fit(shifted, stress, lateral)
     assert r.E_Pa == pytest.approx(E_TRUE, rel=0.02)
     assert r.strain_start > gap
+
+
+def test_fit_lines_carry_their_intercept():
+    """The line each method found (drawn by dempipe.plots): sigma = intercept + E eps."""
+    eps, sig, lat, et, *_ = synthetic_curve(noise=0.0)
+    fit = lab.moduli_linear_fit(eps, sig, lat)
+    assert fit.intercept_Pa == pytest.approx(-E_TRUE * et / 2, rel=0.02)  # the line past the toe
+    half = lab.moduli_at_half_peak(eps, sig, lat)
+    # the secant runs from the first sample to point B
+    assert half.intercept_Pa + half.E_Pa * eps[0] == pytest.approx(sig[0], abs=1e-6)
+    sig_b = half.intercept_Pa + half.E_Pa * half.strain_end
+    assert sig_b == pytest.approx(0.5 * sig.max(), rel=1e-9)

@@ -198,3 +198,17 @@ def test_mohr_circle_points():
 def test_fit_needs_two_pressures():
     with pytest.raises(ValueError):
         mohr.mohr_coulomb_fit([5e6, 5e6], [50e6, 60e6])
+
+
+def test_tangent_lines_touch_both_circles():
+    s3 = np.array([0, 2.4e6, 5.9e6, 8.3e6])
+    s1 = np.array([84.3, 119.5, 141, 160]) * MPA  # Table E-3
+    lines = mohr.tangent_lines(s3, s1)
+    np.testing.assert_allclose([phi for phi, _ in lines], mohr.tangent_friction_angles(s3, s1))
+    c, r = (s1 + s3) / 2, (s1 - s3) / 2
+    for k, (phi, b) in enumerate(lines):
+        t = np.tan(np.radians(phi))
+        for j in (k, k + 1):  # distance of each centre from the line = its radius
+            assert abs(t * c[j] + b) / np.hypot(t, 1.0) == pytest.approx(r[j], rel=1e-9)
+    # no tangent where one circle lies inside the next
+    assert all(np.isnan(v) for v in mohr.tangent_lines([0, 1e6], [50e6, 49e6])[0])
