@@ -102,7 +102,7 @@ class _Gunzip(io.RawIOBase):
     drops what it had decompressed, so partial reads would lose the last complete frames)."""
 
     def __init__(self, raw: BinaryIO):
-        self.raw, self.pending = raw, b""
+        self.raw, self.pending, self.at = raw, b"", 0  # pending[at:] is decompressed, not yet read
         self.z = zlib.decompressobj(wbits=31)
 
     def readable(self) -> bool:
@@ -121,13 +121,18 @@ class _Gunzip(io.RawIOBase):
         return b"".join(out)
 
     def peek(self, n: int) -> bytes:
-        if len(self.pending) < n:
-            head = self.read(n)  # leaves what follows it in pending
-            self.pending = head + self.pending
-        return self.pending
+        if len(self.pending) - self.at < n:
+            head = self.read(n)  # leaves what follows it pending
+            self.pending, self.at = head + self.pending[self.at:], 0
+        return self.pending[self.at:self.at + n]
 
     def read(self, n: int = -1) -> bytes:
-        parts, size = [self.pending], len(self.pending)
+        # small reads (a binary dump's header fields) move an offset: no copy of what is pending
+        if 0 <= n <= len(self.pending) - self.at:
+            self.at += n
+            return self.pending[self.at - n:self.at]
+        parts = [self.pending[self.at:]]
+        size = len(parts[0])
         while n < 0 or size < n:
             piece = self._more()
             if piece is None:
@@ -135,9 +140,11 @@ class _Gunzip(io.RawIOBase):
             parts.append(piece)
             size += len(piece)
         data = b"".join(parts)
-        cut = n >= 0 and len(data) > n
-        self.pending = data[n:] if cut else b""
-        return data[:n] if cut else data
+        if n < 0 or len(data) <= n:
+            self.pending, self.at = b"", 0
+            return data
+        self.pending, self.at = data, n
+        return data[:n]
 
 
 # ---------------------------------------------------------------------------------------------
