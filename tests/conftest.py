@@ -45,10 +45,11 @@ def small_cuts(tmp_path_factory, cache_dir):
 
 @pytest.fixture(scope="session")
 def small_lab(tmp_path_factory, cache_dir):
-    """A real UCS test and a real CCS test at three pressures on a small lab specimen."""
+    """Real UCS, CCS (three pressures) and direct tension tests on a small lab specimen."""
     from dempipe.runs import execute
     from dempipe.scenes import RunOptions
 
     runs = tmp_path_factory.mktemp("lab")
     opts = RunOptions(runs_dir=runs, cache_dir=cache_dir)
-    return {"ucs": execute("ucs", LAB_QUICK, opts), "ccs": execute("ccs", LAB_QUICK + [CCS_PRESSURES], opts)}
+    return {"ucs": execute("ucs", LAB_QUICK, opts), "ccs": execute("ccs", LAB_QUICK + [CCS_PRESSURES], opts),
+            "tension": execute("tension", LAB_QUICK[:2], opts)}

@@ -43,13 +43,13 @@ def copy_run(run, tmp_path):
 
 
 @pytest.mark.engine
-@pytest.mark.parametrize("which", ["cut", "ucs", "ccs"])
+@pytest.mark.parametrize("which", ["cut", "ucs", "ccs", "tension"])
 def test_analyze_recomputes_the_metrics_the_run_wrote(which, small_cuts, small_lab, tmp_path):
     run = small_cuts[0] if which == "cut" else small_lab[which]
     folder = copy_run(run, tmp_path)
     (folder / "metrics.json").unlink()
-    # the lab folders' figures are drawn by the report tests
-    res = dempipe("analyze", str(folder), *([] if which == "cut" else ["--no-figures"]))
+    # the ccs folder's figures are drawn by the report test
+    res = dempipe("analyze", str(folder), *(["--no-figures"] if which == "ccs" else []))
     assert res.exit_code == 0, res.stderr
     assert_same_metrics(json.loads((folder / "metrics.json").read_text()), run.metrics)
     if which == "cut":
@@ -57,6 +57,10 @@ def test_analyze_recomputes_the_metrics_the_run_wrote(which, small_cuts, small_l
         assert figures == ["cutter_path.png", "forces.png", "last_frame.png", "spectra.png"], figures
         assert all((folder / "figures" / f).stat().st_size > 5000 for f in figures)
         assert "4 figure(s)" in res.stdout
+    if which in ("ucs", "tension"):
+        assert (folder / "figures" / "stress_strain.png").stat().st_size > 5000
+    if which == "tension":
+        assert run.metrics["grip_top_continuous"] is True
 
 
 @pytest.mark.engine
