@@ -1,6 +1,7 @@
-"""dem/parallel on a bonded specimen (medium concrete's numbers on the parallel bond): the same
-breaks and motion on 1 and 2 MPI ranks, and across a binary restart (per-bond state migrates
-with its atoms and is saved with them)."""
+"""The plugin's bond styles on a bonded specimen (medium concrete's numbers on the parallel bond;
+the flat joint put on the same specimen after loading it): the same breaks and motion on 1 and
+2 MPI ranks, and across a binary restart (per-bond state migrates with its atoms and is saved
+with them)."""
 
 import tomllib
 
@@ -31,7 +32,15 @@ def parallel_specimen(tmp_path_factory, cache_dir):
                    RunOptions(runs_dir=tmp_path_factory.mktemp("runs"), cache_dir=cache_dir))
 
 
-def pull_deck(specimen_deck: str, restart: str, steps: int, save: str = "", rebalance: bool = False) -> str:
+# the flat joint on the parallel specimen: medium's stiffness per area, weaker segments so they break
+FLATJOINT = """special_bonds   lj 0 1 1 coul 1 1 1
+bond_style      dem/flatjoint segments 4
+bond_coeff      1 6.4e13 2.6e13 1.0 0.5 1e-6 0.6 0.2 3 5e6 2e7 30"""
+STATE = {"parallel": "DEMPIPE_PARALLEL_STATE", "flatjoint": "DEMPIPE_FLATJOINT_STATE"}
+
+
+def pull_deck(specimen_deck: str, restart: str, steps: int, save: str = "", rebalance: bool = False,
+              bond: str = "", state: str = STATE["parallel"]) -> str:
     """Grip layers 1 mm thick at top and bottom pulled apart at 0.1 m/s each, the rest free.
     `rebalance` (2 ranks) moves the ranks' boundary from the middle to 30 % of the width half-way,
     so a fifth of the disks, loaded bonds and all, migrate to the other rank."""
@@ -42,6 +51,7 @@ def pull_deck(specimen_deck: str, restart: str, steps: int, save: str = "", reba
     dt = [l.split()[1] for l in lines if l.startswith("timestep")][-1]
     return f"""{header}
 read_restart    {restart}
+{bond}
 neighbor        1e-4 bin
 timestep        {dt}
 region          bot block INF INF INF 0.001 -0.5 0.5 units box
@@ -58,7 +68,7 @@ thermo_style    custom step bonds ke
 {middle}
 {f"write_restart {save}" if save else ""}
 write_dump      all custom final.txt id x y vx vy modify sort id format float %.17g
-print           "$(bonds) $(f_DEMPIPE_PARALLEL_STATE[1]) $(f_DEMPIPE_PARALLEL_STATE[2])" file bonds.txt screen no
+print           "$(bonds) $(f_{state}[1]) $(f_{state}[2])" file bonds.txt screen no
 """
 
 
@@ -71,19 +81,27 @@ def run(folder, deck, ranks):
     return final, bonds, tension + shear
 
 
-def test_same_on_one_and_two_ranks_and_across_a_restart(parallel_specimen, tmp_path):
+@pytest.mark.parametrize("model", ["parallel", "flatjoint"])
+def test_same_on_one_and_two_ranks_and_across_a_restart(parallel_specimen, tmp_path, model):
     spec = parallel_specimen.path
     deck = (spec / "in.lammps").read_text()
     n0 = parallel_specimen.metrics["bonds_after_relax"]
+    kw = {"bond": FLATJOINT if model == "flatjoint" else "", "state": STATE[model]}
     for name in ("one", "two", "halves"):
         (tmp_path / name).mkdir()
         (tmp_path / name / "specimen.restart").write_bytes((spec / "specimen.restart").read_bytes())
-    one, bonds1, broken1 = run(tmp_path / "one", pull_deck(deck, "specimen.restart", 2 * STEPS), 1)
-    two, bonds2, broken2 = run(tmp_path / "two", pull_deck(deck, "specimen.restart", 2 * STEPS, rebalance=True), 2)
-    run(tmp_path / "halves", pull_deck(deck, "specimen.restart", STEPS, save="half.restart"), 2)
-    half, bonds_h, broken_h = run(tmp_path / "halves", pull_deck(deck, "half.restart", STEPS), 1)
+    one, bonds1, broken1 = run(tmp_path / "one", pull_deck(deck, "specimen.restart", 2 * STEPS, **kw), 1)
+    two, bonds2, broken2 = run(tmp_path / "two", pull_deck(deck, "specimen.restart", 2 * STEPS, rebalance=True,
+                                                           **kw), 2)
+    run(tmp_path / "halves", pull_deck(deck, "specimen.restart", STEPS, save="half.restart", **kw), 2)
+    # the second half carries on from the restart: bond style, coefficients and state from it
+    half, bonds_h, broken_h = run(tmp_path / "halves", pull_deck(deck, "half.restart", STEPS,
+                                                                 state=STATE[model]), 1)
 
-    assert 0 < broken1 < n0 / 2 and bonds1 == n0 - broken1  # the pull breaks bonds; both counts agree
+    if model == "parallel":  # the pull breaks bonds; both counts agree
+        assert 0 < broken1 < n0 / 2 and bonds1 == n0 - broken1
+    else:  # segments break (tension + shear); joints stay unless moved past their diameter
+        assert broken1 > 0 and bonds1 == n0
     assert (bonds2, broken2) == (bonds1, broken1)
     assert (bonds_h, broken_h) == (bonds1, broken1)
     # round-off (another summation order on 2 ranks or after re-neighbouring) grows through the
