@@ -4,7 +4,8 @@ A real LAMMPS run writes the dump: 40,000 disks on a square lattice with random 
 (granular contacts, 2D), 50 frames of the columns id type x y z vx vy radius fx fy, once per
 dump kind (none, text, gzipped text, binary) so the wall time of each run says what writing that
 kind costs LAMMPS (its "Output" section of the timing breakdown too). Then each reader reads all
-frames, best of REPEATS, one after the other. Usage:
+frames, best of REPEATS, one after the other; the wall time and the CPU time of all the reader's
+threads are both reported (on a shared machine the second says what a reader costs). Usage:
 python benchmarks/readers.py [REPEATS] [--keep DIR]   (default 2; --keep: write the dumps into DIR
                                                        once and read them from there on later calls)
 """
@@ -96,12 +97,15 @@ def mdanalysis(path: Path) -> int:
 
 
 def best_of(repeats: int, fn, path: Path):
-    times, frames = [], 0
+    """Best wall time and best CPU time (all the process's threads: what a reader costs whatever
+    else the shared machine runs) of `repeats` reads, and the frame count."""
+    walls, cpus, frames = [], [], 0
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         frames = fn(path)
-        times.append(time.perf_counter() - t0)
-    return min(times), frames
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    return min(walls), min(cpus), frames
 
 
 def machine() -> str:
@@ -139,10 +143,11 @@ def main(argv: list[str]) -> None:
         print("MDAnalysis not installed: its row is left out", file=sys.stderr)
     rows = []
     for reader, kind, fn in cases:
-        seconds, frames = best_of(repeats, fn, written[kind]["file"])
+        seconds, cpu, frames = best_of(repeats, fn, written[kind]["file"])
         if frames != FRAMES:
             raise SystemExit(f"{reader} read {frames} frames of {written[kind]['file']}, expected {FRAMES}")
-        rows.append((reader, kind, mb[kind], seconds, mb[kind] / seconds, mb["text"] / seconds, frames / seconds))
+        rows.append((reader, kind, mb[kind], seconds, mb[kind] / seconds, mb["text"] / seconds, frames / seconds,
+                     mb[kind] / cpu))
     none = written["none"]["wall_s"]
     print(f"machine: {where}")
     print(f"dump: 40,000 disks x {FRAMES} frames, columns {COLUMNS}; text {mb['text']:.0f} MB, "
@@ -154,10 +159,11 @@ def main(argv: list[str]) -> None:
         w = written[kind]
         print(f"| {kind} | {w['wall_s']:.2f} | {w['wall_s'] - none:.2f} | {w['output_s']:.2f} |")
     print()
-    print(f"| reader | file | file MB | best of {repeats} (s) | MB/s of the file | MB/s of the text | frames/s |")
-    print("|---|---|---|---|---|---|---|")
-    for reader, kind, size, s, rate, text_rate, fps in rows:
-        print(f"| {reader} | {kind} | {size:.0f} | {s:.2f} | {rate:.0f} | {text_rate:.0f} | {fps:.0f} |")
+    print(f"| reader | file | file MB | wall, best of {repeats} (s) | MB/s of the file | MB/s of the text | frames/s "
+          "| MB of the file per CPU s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for reader, kind, size, s, rate, text_rate, fps, per_cpu in rows:
+        print(f"| {reader} | {kind} | {size:.0f} | {s:.2f} | {rate:.0f} | {text_rate:.0f} | {fps:.0f} | {per_cpu:.0f} |")
     if keep is None:
         shutil.rmtree(work, ignore_errors=True)
 
