@@ -297,9 +297,11 @@ def metric_vs_field(values, metrics: Mapping[str, object], out, *, field_label: 
         raise ValueError("no metrics to plot")
     fig, axes = plt.subplots(len(metrics), 1, figsize=(6, 2.4 * len(metrics)), squeeze=False, sharex=True)
     order = np.argsort(x)
+    # runs sharing a value differ in another field too: points, not a line through them
+    style = "o-" if len(np.unique(x)) == len(x) else "o"
     for ax, (label, y) in zip(axes[:, 0], metrics.items()):
         (y,) = _arrays(y)
-        ax.plot(x[order], y[order], "o-", lw=1)
+        ax.plot(x[order], y[order], style, lw=1)
         ax.set_ylabel(label, fontsize=8)
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel(field_label)

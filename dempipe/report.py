@@ -18,10 +18,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
 
+import pandas as pd
+
 from . import plots
 from .errors import InputError
 from .postprocess import FIGURES, analyze_run, open_run, unfinished
 from .runs import METRICS
+from .scenario import _field_help
+from .scenes import SCENES
 
 # headline metrics per scene for comparison figures: key -> (label with unit, factor to that unit)
 HEADLINES = {
@@ -226,8 +230,9 @@ def comparison_figures(reports: list[RunReport], varied: list[str], out_dir: Pat
         if not heads or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
             continue
         metrics = {label: [r.metrics[k] * f for r in reports] for k, (label, f) in heads.items()}
+        meaning = _field_help(SCENES[scene].scenario_model, tuple(name.split("."))).split("; allowed")[0]
         out.append((plots.metric_vs_field(values, metrics, out_dir / f"vs_{name}.png", field_label=name),
-                    f"headline metrics against {name}"))
+                    f"headline metrics against {name}" + (f" ({meaning})" if meaning else "")))
     if scene == "cutting" and all("rop_m_per_s" in r.metrics for r in reports):
         wob = [flatten(r.scenario)["cutter.wob"] for r in reports]
         ucs = [r.material["targets"]["ucs"] for r in reports]
@@ -242,7 +247,49 @@ def comparison_figures(reports: list[RunReport], varied: list[str], out_dir: Pat
         if len(set(ucs)) > 1:
             out.append((plots.rop_vs_ucs(ucs, rop, out_dir / "rop_ucs.png", groups=[f"{w / 1e3:.3g} kN/m" for w in wob]),
                         "ROP against the rock's target UCS, one line per WOB (seed Figure 6.22)"))
+    if scene == "cutting":
+        out += response_surface_figures(reports, varied, out_dir)
     return out
+
+
+# the cut's factors of seed Eq. 4.2 (vertical load, speed, mass, mass x speed), in its units
+SURFACE_FACTORS = {"cutter.wob": ("wob_kN_per_m", 1e-3, "WOB (kN/m)"),
+                   "cutter.vx": ("vx_m_per_s", 1.0, "horizontal speed $V_x$ (m/s)"),
+                   "cutter.mass": ("mass_t_per_m", 1e-3, "cutter mass (t/m)")}
+
+
+def response_surface_figures(reports: list[RunReport], varied: list[str], out_dir: Path) -> list[tuple[Path, str]]:
+    """Seed Figures 4.3 and 4.4b on the runs: MSE_x fitted to the Eq. 4.2 factors that vary
+    (analysis.regression; the mass x speed term where both vary), predicted against actual and a
+    contour over the first two factors, the others held at their mean. None where the runs are
+    too few for the terms plus an error estimate."""
+    from .analysis.regression import fit_response_surface
+
+    factors = [f for f in SURFACE_FACTORS if f in varied]
+    if len(factors) < 2 or not all("mse_x_Pa" in r.metrics for r in reports):
+        return []
+    cols = {SURFACE_FACTORS[f][0]: [flatten(r.scenario)[f] * SURFACE_FACTORS[f][1] for r in reports] for f in factors}
+    table = pd.DataFrame(dict(cols, mse_x_MPa=[r.metrics["mse_x_Pa"] * 1e-6 for r in reports]))
+    terms = list(cols)
+    if "cutter.vx" in factors and "cutter.mass" in factors:
+        terms.append("mass_t_per_m:vx_m_per_s")
+    if len(reports) < len(terms) + 2:
+        return []
+    fit = fit_response_surface(table, "mse_x_MPa ~ " + " + ".join(terms))
+    # Figure 4.4's axes (speed, mass) where both vary
+    axes = ["cutter.vx", "cutter.mass"] if {"cutter.vx", "cutter.mass"} <= set(factors) else factors[:2]
+    (xc, _, xl), (yc, _, yl) = (SURFACE_FACTORS[f] for f in axes)
+    held = {c: float(table[c].mean()) for c in cols if c not in (xc, yc)}
+    return [
+        (plots.predicted_vs_actual(fit.actual, fit.fitted, out_dir / "mse_predicted.png", label="MSE_x (MPa)",
+                                   r2=fit.r_squared, title="Predicted vs. actual MSE_x (seed Figure 4.3)"),
+         f"MSE_x fitted as {fit.formula} (R^2 = {fit.r_squared:.3f}, {fit.n_runs} runs)"),
+        (plots.response_surface_contour(fit.predict, xc, (table[xc].min(), table[xc].max()), yc,
+                                        (table[yc].min(), table[yc].max()), out_dir / "mse_surface.png",
+                                        fixed=held, points=table, z_label="MSE_x (MPa)", x_label=xl, y_label=yl,
+                                        title="MSE_x response surface (seed Figure 4.4b)"),
+         "the fitted MSE_x over two factors, the others at their mean"),
+    ]
 
 
 def maurer_curve(rop, wob, ucs):

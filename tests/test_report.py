@@ -118,3 +118,32 @@ def test_out_must_be_a_file(tmp_path):
 
 def test_flatten_names_fields_as_set_does():
     assert flatten({"a": 1, "b": {"c": 2, "d": {"e": 3}}}) == {"a": 1, "b.c": 2, "b.d.e": 3}
+
+
+def test_runs_varying_wob_speed_and_mass_get_the_response_surface(tmp_path):
+    """Seed Figures 4.3 and 4.4b on a table of cuts: here the seed's own 27 runs (Table 4-1) as
+    run reports, so the fit can be checked against analysis.regression on the same numbers."""
+    import pandas as pd
+
+    from dempipe.analysis.regression import fit_response_surface
+    from dempipe.report import RunReport, comparison_figures
+    from tests.test_plots import TABLE_4_1
+
+    if not TABLE_4_1.exists():
+        pytest.skip(f"reference table not found at {TABLE_4_1}")
+    table = pd.read_csv(TABLE_4_1)
+    reports = [RunReport(tmp_path / f"cut{k}", "cutting", "done",
+                         {"cutter": {"wob": row.vertical_load_kN * 1e3, "vx": row.vx_m_per_s,
+                                     "mass": row.cutter_mass_t * 1e3}},
+                         {"name": "medium", "targets": {"ucs": 48.9e6}},
+                         {"mse_x_Pa": row.mse_MPa * 1e6}, [])
+               for k, row in enumerate(table.itertuples())]
+    figs = comparison_figures(reports, varied_fields(reports), tmp_path)
+    captions = [c for _, c in figs]
+    surface = [c for c in captions if c.startswith("MSE_x fitted as")]
+    expected = fit_response_surface(table.rename(columns={"vertical_load_kN": "wob", "vx_m_per_s": "vx",
+                                                          "cutter_mass_t": "mass"}),
+                                    "mse_MPa ~ wob + vx + mass + mass:vx")
+    assert surface == [f"MSE_x fitted as mse_x_MPa ~ wob_kN_per_m + vx_m_per_s + mass_t_per_m + "
+                       f"mass_t_per_m:vx_m_per_s (R^2 = {expected.r_squared:.3f}, 27 runs)"]
+    assert (tmp_path / "mse_surface.png").stat().st_size > 5000 and (tmp_path / "mse_predicted.png").exists()
