@@ -37,6 +37,8 @@ def relative_errors(table: pd.DataFrame, metrics: list[str], reference: int) -> 
 
 
 def speedup(table: pd.DataFrame, reference: int) -> pd.Series:
-    """How many times cheaper than the reference each run was, by LAMMPS loop time (else wall)."""
-    column = "lammps_time_s" if table["lammps_time_s"].notna().all() else "wall_time_s"
-    return table.at[reference, column] / table[column]
+    """How many times cheaper than the reference each finished run was, by LAMMPS loop time (else
+    wall time); NaN for a run that failed (its time is not a finished run's cost)."""
+    done = table["state"] == "done"
+    column = "lammps_time_s" if table.loc[done, "lammps_time_s"].notna().all() else "wall_time_s"
+    return (table.at[reference, column] / table[column]).where(done)
