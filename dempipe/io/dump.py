@@ -19,8 +19,9 @@ A truncated or corrupt file raises `dempipe.errors.FileFormatError` (a ValueErro
 and the line (text) or the byte offset (binary) where it goes wrong; with ``partial=True`` the
 complete frames before that point are returned instead and the damage is reported as a warning.
 
-Text is parsed a whole frame at a time by polars' CSV reader (multi-threaded): on the benchmark
-dump (`benchmarks/readers.py`) that is several times faster than a parser in Python.
+Text rows are parsed by polars' CSV reader, a whole frame (or several small ones) per call, on
+all cores: per CPU second it costs what pandas' read_csv does, and on 2 free cores it reads about
+twice as fast (benchmarks/readers.py, RESULTS.md). Binary chunks are `numpy.frombuffer` views.
 """
 
 from __future__ import annotations
