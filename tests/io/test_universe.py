@@ -22,5 +22,5 @@ def test_universe_of_the_constant_frames(lammps_outputs, tmp_path):
     assert np.allclose(u.atoms.positions[:, :2], a[["x", "y"]], atol=1e-5)
     assert np.allclose(u.atoms.velocities[:, :2], a[["vx", "vy"]], rtol=1e-6)
     assert np.array_equal(u.atoms.ids, a["id"]) and u.trajectory.dt == pytest.approx(0.05)
-    with pytest.raises(FileFormatError, match="frame at step 150 has 163 atoms"):
+    with pytest.raises(FileFormatError, match=f"frame at step 150 has {len(frames[3].atoms)} atoms where step 0 has 192"):
         as_universe(lammps_outputs.binary)
