@@ -42,7 +42,7 @@ from .scenes import RunOptions
 NOT_METRICS = frozenset({"ranks", "wall_time_s", "generation_wall_time_s", "from_cache", "steps",
                          "specimen_disks", "disks", "n_samples"})
 # the metric drawn in the figure when none is asked for (seed Figure 5.2: removed material)
-PRIMARY_METRIC = {"cutting": "removed_area_m2", "ucs": "ucs", "tension": "tensile_strength",
+PRIMARY_METRIC = {"cutting": "removed_area_total_m2", "ucs": "ucs", "tension": "tensile_strength",
                   "specimen": "porosity_2d"}
 
 
