@@ -43,8 +43,10 @@ def pull_deck(specimen_deck: str, restart: str, steps: int, save: str = "", reba
               bond: str = "", state: str = STATE["parallel"]) -> str:
     """Grip layers 1 mm thick at top and bottom pulled apart at 0.1 m/s each, the rest free.
     `rebalance` (2 ranks) moves the ranks' boundary from the middle to 30 % of the width half-way,
-    so a fifth of the disks, loaded bonds and all, migrate to the other rank."""
-    middle = f"run {steps // 2}\nbalance 1.0 x 0.3\nrun {steps - steps // 2}" if rebalance else f"run {steps}"
+    between runs, so a fifth of the disks, loaded bonds and all, migrate to the other rank; then
+    `fix balance` moves it back during the run, and they migrate again mid-run."""
+    middle = (f"run {steps // 2}\nbalance 1.0 x 0.3\nfix rebalance all balance 200 1.0 shift x 20 1.0\n"
+              f"run {steps - steps // 2}") if rebalance else f"run {steps}"
     lines = specimen_deck.splitlines()
     header = "\n".join(l for l in lines if l.startswith(
         ("units", "dimension", "boundary", "atom_style", "comm_modify", "newton", "plugin")))

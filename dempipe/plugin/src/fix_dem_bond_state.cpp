@@ -56,7 +56,23 @@ FixDemBondState::~FixDemBondState()
 
 int FixDemBondState::setmask()
 {
-  return 0;    // only post_run (called for every fix) and the per-atom callbacks
+  // hand the bond list's values back to the atoms before they migrate or are sorted
+  return FixConst::PRE_EXCHANGE | FixConst::MIN_PRE_EXCHANGE;
+}
+
+void FixDemBondState::setup_pre_exchange()
+{
+  sync();
+}
+
+void FixDemBondState::pre_exchange()
+{
+  sync();
+}
+
+void FixDemBondState::min_pre_exchange()
+{
+  sync();
 }
 
 void FixDemBondState::grow_arrays(int nmax)

@@ -20,6 +20,9 @@ class FixDemBondState : public Fix {
   FixDemBondState(class LAMMPS *, int, char **);
   ~FixDemBondState() override;
   int setmask() override;
+  void setup_pre_exchange() override;
+  void pre_exchange() override;
+  void min_pre_exchange() override;
   void post_run() override;
   void write_restart(FILE *) override;
   void restart(char *) override;
@@ -37,8 +40,9 @@ class FixDemBondState : public Fix {
   int maxsize_restart() override;
 
   // The state of the bond list's entries, contiguous and in list order: gathered from the atoms'
-  // slots when the list was rebuilt, handed back to them (scatter) before any atom data moves
-  // (exchange, sort, deletion), is written, or is read by single(). Returns nvalues doubles per
+  // slots when the list was rebuilt, handed back to them (scatter) before atoms can move
+  // (pre_exchange, the end of a run) and, as a second guard, at the first per-atom callback
+  // that moves data (exchange, sort, deletion) or writes it, and before single() reads it. Returns nvalues doubles per
   // entry; fresh(n) says entry n's bond had no state yet (the bond style initialises it).
   double *bond_values(int **bondlist, int nbondlist);
   bool fresh(int n) const { return entries[n].fresh; }
