@@ -44,7 +44,8 @@ def pull_deck(specimen_deck: str, restart: str, steps: int, save: str = "", reba
     """Grip layers 1 mm thick at top and bottom pulled apart at 0.1 m/s each, the rest free.
     `rebalance` (2 ranks) moves the ranks' boundary from the middle to 30 % of the width half-way,
     between runs, so a fifth of the disks, loaded bonds and all, migrate to the other rank; then
-    `fix balance` moves it back during the run, and they migrate again mid-run."""
+    `fix balance` moves it back as the next run sets up (imbalance 1.002 after), so they migrate
+    again inside a run, through LAMMPS's irregular communication."""
     middle = (f"run {steps // 2}\nbalance 1.0 x 0.3\nfix rebalance all balance 200 1.0 shift x 20 1.0\n"
               f"run {steps - steps // 2}") if rebalance else f"run {steps}"
     lines = specimen_deck.splitlines()
