@@ -143,6 +143,7 @@ def specimen_context(rock: Rock, packing: Packing, relax: Relax, material, therm
         "relax": {"steps": relax.steps, "local_damping": relax.local_damping},
         "dt": step.dt,
         "timestep_notes": ["packing " + pack_dt.notes[0], *step.notes],
+        "timesteps": {"packing.dt_safety": pack_dt, "relax.dt_safety": step},
     }
 
 
@@ -167,6 +168,8 @@ class SpecimenScene(Scene):
 
     def prepare(self, scenario, material, templates: Optional[Path]) -> Prepared:
         ctx = specimen_context(scenario.rock, scenario.packing, scenario.relax, material, scenario.run.thermo_every)
+        for field, step in ctx["timesteps"].items():
+            step.check_stable(field, scenario.run.unstable_timestep_ok)
         deck = render("specimen.lammps.j2", ctx, templates)
         return Prepared(decks={"in.lammps": deck}, styles=self.styles(material), extra={"context": ctx})
 

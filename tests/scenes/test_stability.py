@@ -96,6 +96,9 @@ def test_a_time_step_above_the_limit_is_refused_before_anything_runs(tmp_path):
         execute("cutting-demo", HARD + ["output.dt_safety=0.8"], RunOptions(runs_dir=tmp_path / "runs"))
     with pytest.raises(InputError, match=r"loading\.dt_safety"):
         execute("ucs", ["loading.dt_safety=0.9"], RunOptions(runs_dir=tmp_path / "runs"))
+    for field in ("relax.dt_safety", "packing.dt_safety"):  # the specimen a test or a cut stands on
+        with pytest.raises(InputError, match=field.replace(".", r"\.")):
+            execute("cutting-demo", HARD + [f"{field}=0.6"], RunOptions(runs_dir=tmp_path / "runs"))
     assert not (tmp_path / "runs").exists()
     # at the limit it is taken, and the deck says which field set it
     ctx = resolve("cutting-demo", HARD).prepared.extra["context"]
