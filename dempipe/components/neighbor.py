@@ -5,8 +5,9 @@ d_max; a bond is kept in the ghost layer by the communication cutoff (the header
 0.15 d_max: with `check yes every 1` the list is rebuilt once any disk has moved skin / 2, so a
 larger skin means fewer rebuilds but longer lists; 0.15 d_max lets a disk at 1 m/s (the cutter's
 speed) travel about 500 steps of a typical 1e-7 s time step between rebuilds. The bin size is half
-the neighbour cutoff (d_max + skin) / 2, LAMMPS's own default, written out so the deck says it
-and so that it follows d_max when a scene changes the particle size.
+the nominal neighbour cutoff, (d_max + skin) / 2: LAMMPS's default is half the actual cutoff (seen
+here: 0.560 mm for the demo, whose specimen's radii were scaled by 0.98 after packing, against
+0.573 mm written), written out so the deck says it and it follows d_max, not the packing.
 """
 
 from __future__ import annotations
