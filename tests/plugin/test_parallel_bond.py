@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+from dempipe.io.bond_breaks import read_bond_breaks
 from tests.plugin.conftest import forces, two_disks
 
 pytestmark = pytest.mark.engine
@@ -25,11 +26,11 @@ def geometry(r_a, r_b):
 
 
 def read_breaks(path):
-    rows = [l.split() for l in path.read_text().splitlines() if l and not l.startswith("#")]
-    # the ninth column: sigma_n for dem/parallel, the segment for dem/flatjoint
-    return [dict(time=float(r[0]), x=float(r[1]), y=float(r[2]), mode=int(r[3]), a=int(r[4]), b=int(r[5]),
-                 sigma=float(r[6]), tau=float(r[7]), sigma_n=float(r[8]), segment=int(float(r[8])))
-            for r in rows]
+    """The plugin's break record as dicts (dempipe.io.bond_breaks)."""
+    df = read_bond_breaks(path)
+    modes = {"tension": 1, "shear": 2, "deleted": 3}
+    return [dict(time=r.time_s, x=r.x_m, y=r.y_m, mode=modes[r.mode], a=r.id_a, b=r.id_b, sigma=r.sigma_Pa,
+                 tau=r.tau_Pa, sigma_n=r.extra, segment=int(r.extra)) for r in df.itertuples()]
 
 
 def test_normal_stiffness(plugin, tmp_path):
