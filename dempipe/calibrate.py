@@ -516,7 +516,7 @@ class Calibration:
             got = reached.get(key)
             rows.append({"property": key, "target": self.targets[key], "reached": got,
                          "error": None if got is None else self.error(key, got),
-                         "within": bool(self.within(key, got))})
+                         "within": bool(self.within(key, got)), "searched": key in self._checked()})
         if "tensile" in reached and reached.get("ucs"):
             ratio = reached["tensile"] / reached["ucs"]
             self.findings.append(f"T/UCS reached {ratio:.3f}" + (
@@ -579,7 +579,8 @@ def summary_markdown(out: dict) -> str:
             err = f"{r['error']:+.1f} deg"
         else:
             err = f"{100 * r['error']:+.1f} %"
-        lines.append(f"| {r['property']} ({unit}) | {r['target'] * s:.4g} | {got} | {err} | {'yes' if r['within'] else 'no'} |")
+        within = "yes" if r["within"] else ("no" if r.get("searched", True) else "no (step not run)")
+        lines.append(f"| {r['property']} ({unit}) | {r['target'] * s:.4g} | {got} | {err} | {within} |")
     for f in out["findings"]:
         lines.append(f"\nFinding: {f}")
     return "\n".join(lines) + "\n"
