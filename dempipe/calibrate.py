@@ -490,10 +490,15 @@ class Calibration:
             stop = str(exc)
         return self.summary(stop)
 
-    def _checked(self) -> list[str]:
+    def _searched(self) -> list[str]:
+        """The targets the plan's steps search for."""
         keys = {"stiffness": ("young", "poisson"), "tensile": ("tensile",), "ucs": ("ucs",),
                 "friction": ("friction_angle",)}
-        out = [k for s in self.plan.steps for k in keys[s] if k in self.targets]
+        return [k for s in self.plan.steps for k in keys[s] if k in self.targets]
+
+    def _checked(self) -> list[str]:
+        """The targets a calibration must meet to stop: T is dropped once given up."""
+        out = self._searched()
         if self.t_unreachable:
             out = [k for k in out if k != "tensile"]
         return out
@@ -516,7 +521,7 @@ class Calibration:
             got = reached.get(key)
             rows.append({"property": key, "target": self.targets[key], "reached": got,
                          "error": None if got is None else self.error(key, got),
-                         "within": bool(self.within(key, got)), "searched": key in self._checked()})
+                         "within": bool(self.within(key, got)), "searched": key in self._searched()})
         if "tensile" in reached and reached.get("ucs"):
             ratio = reached["tensile"] / reached["ucs"]
             self.findings.append(f"T/UCS reached {ratio:.3f}" + (
