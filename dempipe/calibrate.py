@@ -21,8 +21,8 @@ model save tests:
   nu = (R - 1) / (3 R + 1), R = kn/ks (exact for a regular 2D packing; the random packing
   departs from it, which the search then corrects);
 * with sigma_c and tau_c both multiplied by s, a rate-free model's UCS and T would be multiplied
-  by s; the real tests are not quite rate-free (the medium's UCS grew as s^1.25 from s = 1 to
-  5.2), so s is searched, with proportionality as the first guess. This is the way out when no
+  by s; the real tests are not quite rate-free (the UCS grew as s^1.2-1.25 from s = 1 to ~5 on
+  the weak and medium concretes), so s is searched, with s^1.2 as the first guess. This is the way out when no
   tau_c reaches the target UCS at the measured T (the parallel bond's UCS/T ceiling, seed 3.5:
   "the UCS and tensile strength cannot be tuned separately"): both strengths go to the UCS and
   the T/UCS reached is reported as a finding.
@@ -409,8 +409,8 @@ class Calibration:
                 self.micro = micro
                 return math.log(m["ucs"] / u_t)
 
-            try:  # exact scaling would need one test; the search corrects where it is not exact
-                log_s = root_search(scaled, 0.0, -r_best, math.log(0.01), math.log(1000.0), ok, xtol=0.005,
+            try:  # first guess UCS ~ s^1.2 (measured on weak and medium); the search corrects it
+                log_s = root_search(scaled, 0.0, -r_best / 1.2, math.log(0.01), math.log(1000.0), ok, xtol=0.005,
                                     known={0.0: r_best})
             except Unreachable as exc2:
                 log_s = exc2.args[0]
