@@ -198,9 +198,10 @@ class Calibration:
     findings: list[str] = field(default_factory=list)
     reached: dict = field(default_factory=dict)
     strong_e_over_full: float = 1.0
+    strong_nu_over_full: float = 1.0
     t_unreachable: bool = False
     verified: Optional[tuple] = None  # (micro, reached) of the last complete re-test
-    _strong: Optional[tuple] = None  # (E, modulus) of the last strong-bond test
+    _strong: Optional[tuple] = None  # (E, modulus, nu, kn/ks) of the last strong-bond test
     t0: float = field(default_factory=time.time)
 
     def __post_init__(self):
@@ -304,12 +305,15 @@ class Calibration:
     def step_stiffness(self) -> None:
         """E and nu at high strength (seed 6.2 steps 1-2): root search on log(kn/ks) for nu;
         the modulus follows E exactly after every test (E is proportional to it at fixed kn/ks).
-        The E aimed at is the target x (strong-bond E / full-test E) of the last re-test, since
-        bonds breaking before the peak soften the full test a little."""
+        The E and nu aimed at are the targets x (strong-bond value / full-test value) of the last
+        re-test: bonds breaking before the peak soften the full test and raise its nu (medium:
+        nu 0.251 with strong bonds, 0.289 in the full test at the same kn/ks)."""
         tg = self.targets
         if "young" not in tg and "poisson" not in tg:
             return
         nu_t = tg.get("poisson")
+        if nu_t is not None:
+            nu_t *= self.strong_nu_over_full
         state = {}
 
         def e_aim() -> float:
@@ -317,7 +321,7 @@ class Calibration:
 
         def test(micro: Micro) -> dict:
             m = self.ucs("stiffness", micro, strong=True)
-            self._strong = (m["young_fit"], micro.modulus)
+            self._strong = (m["young_fit"], micro.modulus, m["poisson_fit"], micro.stiffness_ratio)
             state.update(nu=m["poisson_fit"], e_ok=(not e_aim()) or
                          abs(m["young_fit"] / e_aim() - 1) <= self.plan.aim * self.plan.tolerance)
             if e_aim():
@@ -459,9 +463,11 @@ class Calibration:
         m = self.ucs("verify", self.micro)
         got = {"ucs": m["ucs"], "young": m["young_fit"], "poisson": m["poisson_fit"],
                "young_half_peak": m["young_half_peak"], "poisson_half_peak": m["poisson_half_peak"]}
-        if self._strong is not None and m["young_fit"] > 0:
-            e_strong, modulus = self._strong  # the strong-bond E at the current modulus, by proportion
+        if self._strong is not None and m["young_fit"] > 0 and self._strong[3] == self.micro.stiffness_ratio:
+            e_strong, modulus, nu_strong, _ = self._strong  # strong-bond E at the current modulus, by proportion
             self.strong_e_over_full = e_strong * self.micro.modulus / modulus / m["young_fit"]
+            if m["poisson_fit"] > 0:
+                self.strong_nu_over_full = nu_strong / m["poisson_fit"]
         if "tensile" in self.targets and "tensile" in self.plan.steps:
             got["tensile"] = self.tension("verify", self.micro)["tensile_strength"]
         if "friction_angle" in self.targets and "friction" in self.plan.steps:
