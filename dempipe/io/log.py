@@ -109,15 +109,16 @@ def read_log(path: str | Path) -> Log:
         if expect_header:
             expect_header = False
             tokens = text.split()
-            if tokens and not _numeric(tokens) and not text.startswith(("-", "keywords")):
-                header, rows, at = tokens, [], number
-            continue
+            columnar = tokens and not _numeric(tokens) and not text.startswith(("-", "keywords"))
+            header, rows, at = (tokens if columnar else []), [], number  # multi, yaml: no columns
+            if columnar:
+                continue
         if header is not None:
             if m := _LOOP.match(text):
                 close(m)
                 continue
             tokens = text.split()
-            if len(tokens) == len(header) and _numeric(tokens):
+            if header and len(tokens) == len(header) and _numeric(tokens):
                 rows.append(tokens)
             continue
         if log.runs and (m := _SECTION.match(text)) and m.group(1) != "Section":

@@ -41,3 +41,17 @@ def test_log_cut_off_inside_a_run(tmp_path):
     (run,) = log.runs
     assert not run.complete and run.thermo["Step"].tolist() == [0, 50, 100]
     assert log.warnings == ["Something odd (src/thermo.cpp:1)"]
+
+
+def test_a_multi_style_run_is_counted_with_an_empty_table(tmp_path):
+    f = tmp_path / "log.lammps"
+    mem = "Per MPI rank memory allocation (min/avg/max) = 3 | 3 | 3 Mbytes\n"
+    f.write_text("LAMMPS (22 Jul 2025 - Update 4)\n" + mem
+                 + "------------ Step              0 ----- CPU =            0 (sec) -------------\n"
+                 "TotEng   =        -4.7 KinEng   =         1.5 Temp     =         1.0 \n"
+                 "Loop time of 0.0014 on 1 procs for 20 steps with 108 atoms\n\n" + mem
+                 + "   Step          Temp     \n         20   0.7\n         40   0.72\n"
+                 "Loop time of 0.0015 on 1 procs for 20 steps with 108 atoms\n")
+    multi, custom = read_log(f).runs
+    assert multi.thermo.empty and multi.steps == 20 and multi.complete
+    assert custom.thermo["Temp"].tolist() == [0.7, 0.72]
