@@ -282,7 +282,8 @@ class Calibration:
         return t.ucs / (t.young or self.base.contact.modulus)
 
     def ucs(self, step: str, micro: Micro, strong: bool = False) -> dict:
-        factor = self.plan.strong_factor if strong else 1.0
+        # strong bonds: strong_factor x, within what a material file allows (1e11 Pa)
+        factor = min(self.plan.strong_factor, 1e11 / max(micro.tensile_strength, micro.shear_strength)) if strong else 1.0
         extra = []
         if strong:
             extra.append(f"loading.strain_limit={self.plan.stiffness_strain * self.peak_strain!r}")
@@ -532,6 +533,7 @@ class Calibration:
             ratio = reached["tensile"] / reached["ucs"]
             self.findings.append(f"T/UCS reached {ratio:.3f}" + (
                 f" (target {self.targets['tensile'] / self.targets['ucs']:.3f})" if "tensile" in self.targets else ""))
+        self.findings = list(dict.fromkeys(self.findings))  # a finding met again in a later round is one
         out = {"material": self.base.name, "stop": stop, "tests": self.tests, "tests_reused": self.reused,
                "wall_time_s": time.time() - self.t0, "table": rows, "findings": self.findings,
                "micro": micro.__dict__, "plan": self.plan.model_dump(mode="json"),
