@@ -59,7 +59,8 @@ def lab_context(sc, material, templates, load, extra_stiffness: dict, gauge_leng
     step.check_stable("loading.dt_safety", sc.run.unstable_timestep_ok)
     ramp_time = load.ramp_strain * gauge_length / speed
     strain_per_step = 2 * speed * step.dt / gauge_length
-    sample_every = max(1, round(load.sample_strain / strain_per_step))
+    # even, so the break record (every sample_every / 2 steps) falls on every chunk's last step
+    sample_every = 2 * max(1, round(load.sample_strain / strain_per_step / 2))
     chunk_steps = 5 * sample_every
     total_steps = (load.strain_limit / strain_per_step) + ramp_time / step.dt
     ctx = {
