@@ -43,7 +43,7 @@ from ..errors import FileFormatError
 
 INTEGER_COLUMNS = frozenset({"id", "type", "mol", "proc", "procp1", "ix", "iy", "iz", "id1", "id2", "index"})
 _CHUNK = 1 << 25  # bytes read at a time: many frames per read, bounded memory for huge files
-_BATCH = 1 << 22  # text frames smaller than this are parsed together (a parse call costs ~1 ms)
+_BATCH = 1 << 20  # text frames smaller than this are parsed together (a parse call costs ~1 ms)
 _BOUNDARY = "pfsm"  # LAMMPS's boundary codes 0..3 in a binary dump
 
 
@@ -178,7 +178,7 @@ class _Rows:
 
 def _text_frames_in(path: Path, fh: BinaryIO, buf, eof: bool) -> Iterator[Frame]:
     pos, line, units = 0, 1, None
-    batch: list[_Rows] = []  # small frames are parsed together: one call per ~4 MB, not per frame
+    batch: list[_Rows] = []  # small frames are parsed together: one call per ~1 MB, not per frame
 
     def more() -> bool:
         nonlocal buf, pos, eof
