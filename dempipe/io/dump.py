@@ -19,9 +19,9 @@ A truncated or corrupt file raises `dempipe.errors.FileFormatError` (a ValueErro
 and the line (text) or the byte offset (binary) where it goes wrong; with ``partial=True`` the
 complete frames before that point are returned instead and the damage is reported as a warning.
 
-Text rows are parsed by polars' CSV reader, a whole frame (or several small ones) per call, on
-all cores: per CPU second it costs what pandas' read_csv does, and on 2 free cores it reads about
-twice as fast (benchmarks/readers.py, RESULTS.md). Binary chunks are `numpy.frombuffer` views.
+Text rows are parsed by polars' CSV reader, a whole frame (or several small ones) per call:
+1.1-1.3x pandas' read_csv per CPU second, ~150 MB/s here (benchmarks/readers.py, RESULTS.md).
+Binary chunks are `numpy.frombuffer` views (~1.4 GB/s).
 """
 
 from __future__ import annotations
