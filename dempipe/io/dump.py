@@ -72,9 +72,6 @@ class Frame:
     def __getitem__(self, i):
         return (self.timestep, self.atoms)[i]
 
-    def __len__(self) -> int:
-        return 2
-
 
 def iter_frames(path: str | Path, partial: bool = False) -> Iterator[Frame]:
     """The frames of a text, gzipped-text or binary dump, one at a time (see the module doc)."""
