@@ -3,7 +3,12 @@ from pathlib import Path
 
 import pytest
 
-SMALL = ["rock.width=0.02", "rock.height=0.01", "rock.min_diameter=5e-4"]
+# The scenes' behaviour tests run on the test rock (tests/data/test_rock.toml: the medium
+# concrete's earlier uncalibrated values), not on a built-in material that calibration changes.
+TEST_ROCK = Path(__file__).parent / "data" / "test_rock.toml"
+ROCK = f'material="{TEST_ROCK}"'
+
+SMALL = ["rock.width=0.02", "rock.height=0.01", "rock.min_diameter=5e-4", ROCK]
 
 
 @pytest.fixture(scope="session")
@@ -26,7 +31,7 @@ def small_specimen(tmp_path_factory, cache_dir):
 
 # Real runs for the post-processing tests (figures, analyze, report): small and quick, made once.
 # 5 mm x 10 mm (~115 disks), 0.1 m/s, half the default samples: a UCS run in ~6 s, the CCS in ~20 s
-LAB_QUICK = ["rock.width=0.005", "rock.height=0.01", "loading.platen_speed=0.1", "loading.sample_strain=1e-5"]
+LAB_QUICK = ["rock.width=0.005", "rock.height=0.01", "loading.platen_speed=0.1", "loading.sample_strain=1e-5", ROCK]
 CCS_PRESSURES = "confinement.pressures=[0.0, 2.413e6, 5.861e6]"  # 0, 350, 850 psi (seed)
 CUT_WOBS = (2e4, 4e4)  # N/m
 

@@ -10,11 +10,11 @@ from dempipe.components.bonds import BOND_MODELS, BondGeometry
 from dempipe.components.material import builtin_materials, load_material
 from dempipe.errors import InputError
 from dempipe.runs import resolve
-from tests.conftest import SMALL
+from tests.conftest import SMALL, TEST_ROCK
 
 
 def material_file(tmp_path, **bond):
-    data = tomllib.loads(builtin_materials()["medium"].read_text())
+    data = tomllib.loads(TEST_ROCK.read_text())
     data["name"] = "medium-" + bond["model"]
     data["bond"].update(bond)
     path = tmp_path / f"{data['name']}.toml"

@@ -13,6 +13,7 @@ from dempipe import engine
 from dempipe.components.material import builtin_materials
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
+from tests.conftest import TEST_ROCK
 from tests.conftest import SMALL
 
 pytestmark = pytest.mark.engine
@@ -22,7 +23,7 @@ STEPS = 1500  # per half; the pull breaks bonds in the second half
 
 @pytest.fixture(scope="module")
 def parallel_specimen(tmp_path_factory, cache_dir):
-    data = tomllib.loads(builtin_materials()["medium"].read_text())
+    data = tomllib.loads(TEST_ROCK.read_text())
     data["name"] = "medium-parallel"
     data["bond"]["model"] = "parallel"
     data["bond"]["friction_angle"] = 30.0

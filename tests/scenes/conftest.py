@@ -9,20 +9,22 @@ from dempipe.components.material import builtin_materials
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
 
-LAB_ROCK = ["rock.width=0.01", "rock.height=0.02"]  # the lab tests' 10 mm x 20 mm specimen
+from tests.conftest import ROCK, TEST_ROCK
+
+LAB_ROCK = ["rock.width=0.01", "rock.height=0.02", ROCK]  # the lab tests' 10 mm x 20 mm specimen, test rock
 
 
 @pytest.fixture(scope="session")
 def lab_specimen(tmp_path_factory, cache_dir):
-    """The lab tests' specimen (medium), generated once into the session cache."""
+    """The lab tests' specimen (test rock), generated once into the session cache."""
     return execute("specimen", LAB_ROCK, RunOptions(runs_dir=tmp_path_factory.mktemp("runs"), cache_dir=cache_dir))
 
 
 @pytest.fixture(scope="session")
 def stronger_material(tmp_path_factory, cache_dir) -> Path:
-    """The medium concrete with both bond strengths doubled, as a material file; its lab
+    """The test rock with both bond strengths doubled, as a material file; its lab
     specimen is generated once into the session cache."""
-    data = tomllib.loads(builtin_materials()["medium"].read_text())
+    data = tomllib.loads(TEST_ROCK.read_text())
     data["name"] = "medium-strong-bonds"
     data["bond"]["tensile_strength"] *= 2
     data["bond"]["shear_strength"] *= 2

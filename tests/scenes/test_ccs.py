@@ -6,6 +6,7 @@ from dempipe.errors import InputError
 from dempipe.io.fix_print import read_fix_print
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
+from tests.conftest import ROCK
 from dempipe.scenes.ccs import ccs_metrics
 
 
@@ -30,7 +31,7 @@ def test_bad_pressures_are_refused_before_anything_runs(tmp_path, override):
 @pytest.mark.engine
 def test_confinement_raises_the_strength(tmp_path, cache_dir, lab_specimen):
     # 0.1 m/s: the ordering does not need the quasi-static speed, and runs 4x faster
-    run = execute("ccs", ["confinement.pressures=[0.0, 2.413e6]", "loading.platen_speed=0.1"],
+    run = execute("ccs", [ROCK, "confinement.pressures=[0.0, 2.413e6]", "loading.platen_speed=0.1"],
                   RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
     m = run.metrics
     low, high = m["tests"]

@@ -10,6 +10,7 @@ from dempipe.errors import InputError, SimulationError
 from dempipe.io.dump import read_dump
 from dempipe.io.fix_print import read_fix_print
 from dempipe.runs import execute, resolve
+from tests.conftest import ROCK
 from dempipe.scenes import RunOptions
 
 SMALL_CUT = [
@@ -17,7 +18,7 @@ SMALL_CUT = [
     "cutter.length=0.004", "cutter.mass=2000.0", "cutter.wob=4e4", "cutter.start_depth=0.0",
     "cutter.wear_flat=5e-4", "damping_layer.thickness=0.002",
     "study.margin=0.004", "study.settle_window=0.002", "study.settle_hold=0.003", "study.settle_tolerance=0.5",
-    "output.density_scale=100.0", "output.series_interval=1e-5", "output.dump_interval=2e-3",
+    "output.density_scale=100.0", "output.series_interval=1e-5", "output.dump_interval=2e-3", ROCK,
 ]
 
 

@@ -16,10 +16,10 @@ from dempipe.runs import execute, resolve
 from dempipe.scenes import RunOptions
 from dempipe.scenes.specimen import SpecimenScene
 
-from ..conftest import SMALL
+from ..conftest import ROCK, SMALL
 
 # 8 mm x 4 mm, 0.6 mm disks (~60), a 3 mm cutter, no dump: the cheapest scene that still cuts
-HARD = ["rock.width=0.008", "rock.height=0.004", "rock.min_diameter=6e-4", "cutter.length=0.003",
+HARD = [ROCK, "rock.width=0.008", "rock.height=0.004", "rock.min_diameter=6e-4", "cutter.length=0.003",
         "cutter.mass=2000.0", "cutter.wob=4e4", "cutter.start_depth=1e-3", "cutter.wear_flat=5e-4",
         "damping_layer.thickness=0.0015", "study.margin=0.0015", "study.settle_window=0.001",
         "study.settle_hold=0.002", "study.settle_tolerance=0.5", "output.stop_before_wall=0.001",

@@ -10,6 +10,7 @@ from dempipe.io.fix_print import read_fix_print
 from dempipe.io.lammps_data import DataFile, read_data
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
+from tests.conftest import ROCK
 from dempipe.scenes.tension import grip_continuity
 from tests.scenes.conftest import concurrently
 
@@ -48,7 +49,7 @@ def test_bad_grips_are_refused_before_anything_runs(tmp_path, override, named):
 def tension_runs(tmp_path_factory, cache_dir, lab_specimen, stronger_material):
     # one runs folder each: two runs must not share a specimen's run folder at once
     a, b = tmp_path_factory.mktemp("runs"), tmp_path_factory.mktemp("runs")
-    return concurrently(lambda: execute("tension", [], RunOptions(runs_dir=a, cache_dir=cache_dir)),
+    return concurrently(lambda: execute("tension", [ROCK], RunOptions(runs_dir=a, cache_dir=cache_dir)),
                         lambda: execute("tension", [f'material="{stronger_material}"'],
                                         RunOptions(runs_dir=b, cache_dir=cache_dir)))
 
@@ -82,7 +83,7 @@ def test_stronger_bonds_give_a_higher_tensile_strength(tension_runs):
 @pytest.mark.engine
 def test_a_thin_grip_is_reported(tmp_path, cache_dir, lab_specimen, capfd):
     """Seed 6.4.6: a grip thinner than the disks breaks up; the run says so (and reads low)."""
-    run = execute("tension", ["loading.grip_thickness=3e-4", "loading.grip_speed=0.05"],
+    run = execute("tension", [ROCK, "loading.grip_thickness=3e-4", "loading.grip_speed=0.05"],
                   RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
     m = run.metrics
     assert not m["grip_top_continuous"] and len(m["warnings"]) == 2

@@ -8,11 +8,12 @@ from dempipe.errors import InputError
 from dempipe.io.fix_print import read_fix_print
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
+from tests.conftest import ROCK
 from tests.scenes.conftest import concurrently
 
 # The quasi-static check seats both runs at 7.5 MPa (the first bond breaks near 8.9 MPa) and loads
 # from there without a ramp, so that only the part that breaks bonds runs at the slow speeds.
-QUASI_STATIC = ["loading.seat_stress=7.5e6", "loading.ramp_strain=0"]
+QUASI_STATIC = [ROCK, "loading.seat_stress=7.5e6", "loading.ramp_strain=0"]
 # measured (10 mm x 20 mm, medium): 0.025 vs 0.0125 m/s: 0.03 % apart loaded from contact, 0.8 %
 # seated; 0.05 vs 0.025 m/s: 16 % apart (0.05 m/s is not quasi-static for this specimen)
 QUASI_STATIC_TOLERANCE = 0.02
@@ -20,7 +21,7 @@ QUASI_STATIC_TOLERANCE = 0.02
 
 @pytest.mark.engine
 def test_ucs_gives_a_peak_and_moduli(tmp_path, cache_dir, lab_specimen):
-    run = execute("ucs", [], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
+    run = execute("ucs", [ROCK], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
     m = run.metrics
     series = read_fix_print(run.path / "ucs_series.txt")
     assert m["ucs"] == pytest.approx(series["axial_stress"].max())
@@ -61,7 +62,7 @@ def test_stronger_bonds_give_a_higher_ucs(tmp_path, cache_dir, lab_specimen, str
     # 0.1 m/s: the ordering does not need the quasi-static speed, and runs 4x faster
     quick = "loading.platen_speed=0.1"
     base, strong = concurrently(
-        lambda: execute("ucs", [quick], RunOptions(runs_dir=tmp_path / "a", cache_dir=cache_dir)),
+        lambda: execute("ucs", [ROCK, quick], RunOptions(runs_dir=tmp_path / "a", cache_dir=cache_dir)),
         lambda: execute("ucs", [quick, f'material="{stronger_material}"'],
                         RunOptions(runs_dir=tmp_path / "b", cache_dir=cache_dir)))
     assert strong.metrics["ucs"] > 1.3 * base.metrics["ucs"]

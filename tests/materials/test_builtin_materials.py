@@ -1,0 +1,24 @@
+"""The built-in materials hold calibrated micro-parameters (`dempipe calibrate`, README
+"Calibration"): re-tested from the shipped file, the medium concrete meets its UCS, E and nu
+targets within the calibration tolerance, in the same test `dempipe run ucs` runs."""
+
+import pytest
+
+from dempipe.components.material import builtin_materials, load_material
+from dempipe.runs import execute
+from dempipe.scenes import RunOptions
+
+
+@pytest.mark.parametrize("name", ["weak", "medium", "strong", "carthage"])
+def test_builtin_materials_are_calibrated(name):
+    assert load_material(name).calibrated, f"{name}: run `dempipe calibrate {name}` and ship the result"
+
+
+@pytest.mark.engine
+def test_medium_retested_from_its_file_meets_ucs_e_nu(tmp_path, cache_dir):
+    m = load_material("medium")
+    run = execute("ucs", ["material=medium"], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
+    got = run.metrics
+    assert got["ucs"] == pytest.approx(m.targets.ucs, rel=0.10)
+    assert got["young_fit"] == pytest.approx(m.targets.young, rel=0.10)
+    assert got["poisson_fit"] == pytest.approx(m.targets.poisson, rel=0.10)
