@@ -45,7 +45,7 @@ def test_cutting_figures(small_cuts, tmp_path):
         spec = spectra.amplitude_spectrum(region["time"], region[col], resample=True)
         curves[f"{col} (SI)"] = (spec.frequency_Hz, spec.amplitude)
     assert_png(plots.spectra(curves, tmp_path / "spectra.png"))
-    _, last = read_dump(run.path / "dump.cutting.lammpstrj")[-1]
+    _, last = read_dump(run.path / "dump.cutting.bin")[-1]
     assert_png(plots.particles(last["x"], last["y"], last["radius"], tmp_path / "frame.png", types=last["type"],
                                highlight_type=int(last["type"].max()), path=(s["x"], s["y"])))
 

@@ -11,7 +11,7 @@ import math
 import shutil
 import time
 from pathlib import Path
-from typing import Optional
+from typing import Literal, Optional
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -46,6 +46,14 @@ class Output(Strict):
         "well above the frequencies analysed (see README, 'Sampling')"
     )
     dump_interval: float = Field(1e-3, ge=0, le=10, description="time between particle dumps, s (0: no dump)")
+    dump_format: Literal["binary", "text"] = Field(
+        "binary", description="particle dump kind: binary (dump.cutting.bin; ~3 % of a text dump's cost to write, "
+        "benchmarks/RESULTS.md; read by dempipe.io.dump and OVITO) or text (dump.cutting.lammpstrj)"
+    )
+
+    @property
+    def dump_file(self) -> str:
+        return "dump.cutting.bin" if self.dump_format == "binary" else "dump.cutting.lammpstrj"
     stop_before_wall: float = Field(0.005, ge=0, le=1, description="the cut ends this far before the right wall, m")
     density_scale: float = Field(
         1.0, ge=1, le=1e6, description="rock density multiplier, -: a speed knob (dt ~ sqrt), changes inertia"
@@ -173,6 +181,7 @@ class CuttingScene(Scene):
                     "col_width": col_width, "row_height": row_height},
             "steps": steps, "series_every": series_every,
             "dump_every": max(1, round(out.dump_interval / step.dt)) if out.dump_interval > 0 else 0,
+            "dump_file": out.dump_file, "dump_binary": out.dump_format == "binary",
             "ke_limit": out.ke_limit_factor * 0.5 * cut.mass * cut.vx ** 2,
         }
         if sc.bottom_hole.pressure > 0:
@@ -241,7 +250,7 @@ class CuttingScene(Scene):
             spec = spectra.amplitude_spectrum(region["time"], values, resample=True)
             curves[label] = (spec.frequency_Hz, spec.amplitude)
         out.append(plots.spectra(curves, out_dir / "spectra.png", title="Amplitude spectra over the study region"))
-        dump = run_dir / "dump.cutting.lammpstrj"
+        dump = run_dir / sc.output.dump_file
         if dump.exists():
             last = None
             for _, frame in iter_frames(dump):

@@ -68,7 +68,7 @@ def test_cutter_keeps_vx_does_not_rotate_and_sinks_in_free_flight(tmp_path, cach
     # never through the walls: the edge stays above the bottom and left of the right wall
     assert s["y"].min() > 0 and s["x"].max() < 0.025
     # no rotation: the cutter's disks keep their shape (first and last dump)
-    frames = read_dump(run.path / "dump.cutting.lammpstrj")
+    frames = read_dump(run.path / "dump.cutting.bin")
     tool = frames[0][1]["type"].max()
     first, last = (f[f["type"] == tool][["x", "y"]].to_numpy() for _, f in (frames[0], frames[-1]))
     assert np.allclose(last - last.mean(axis=0), first - first.mean(axis=0), atol=1e-8)
@@ -147,3 +147,12 @@ def test_bottom_hole_pressure_adds_up_to_pressure_times_exposed_length(tmp_path,
     assert abs(-s["pressure_load_y"].mean() - p * 0.025) <= 0.05 * p * 0.025  # top: the width
     assert abs(-s["pressure_load_x"].mean() - p * 0.006) <= 0.05 * p * 0.006  # right side: the height
     assert "bhp" not in resolve("cutting-demo", SMALL_CUT).prepared.decks["in.lammps"]  # 0 = off
+
+
+def test_particle_dump_is_binary_unless_text_is_asked_for():
+    binary = resolve("cutting-demo", SMALL_CUT).prepared.decks["in.lammps"]
+    text = resolve("cutting-demo", SMALL_CUT + ["output.dump_format=text"]).prepared.decks["in.lammps"]
+    assert "dump.cutting.bin" in binary and "format float" not in binary.split("dump            particles")[1]
+    assert "dump.cutting.lammpstrj" in text and "format float %.10g" in text
+    with pytest.raises(InputError, match="dump_format"):
+        resolve("cutting-demo", SMALL_CUT + ["output.dump_format=xyz"])
