@@ -201,6 +201,7 @@ class Calibration:
     strong_nu_over_full: float = 1.0
     t_unreachable: bool = False
     verified: Optional[tuple] = None  # (micro, reached) of the last complete re-test
+    retests: list = field(default_factory=list)  # every complete re-test, in order
     _strong: Optional[tuple] = None  # (E, modulus, nu, kn/ks) of the last strong-bond test
     t0: float = field(default_factory=time.time)
 
@@ -475,6 +476,7 @@ class Calibration:
             got["friction_angle"] = self.ccs("verify", self.micro)["friction_angle_deg"]
         self.reached = got
         self.verified = (_with(self.micro), dict(got))
+        self.retests.append(self.verified)
         return got
 
     def run(self) -> dict:
@@ -510,12 +512,26 @@ class Calibration:
             out = [k for k in out if k != "tensile"]
         return out
 
+    def score(self, reached: dict) -> float:
+        """Worst error of a re-test over the targets the calibration must meet, in tolerances."""
+        worst = 0.0
+        for key in self._checked():
+            got = reached.get(key)
+            if got is None or not math.isfinite(got):
+                return math.inf
+            tol = self.plan.angle_tolerance_deg if key == "friction_angle" else self.plan.tolerance
+            worst = max(worst, abs(self.error(key, got)) / tol)
+        return worst
+
     def summary(self, stop: str) -> dict:
-        """The table of the last complete re-test: the material written is the one it tested
-        (changes made after it, cut short by the budget, are reported and dropped)."""
+        """The table of the best complete re-test (the smallest worst error in tolerances; the
+        last one on a tie): the material written is the one it tested. Changes made after it
+        (a later round, cut short by the budget, or a worse one) are reported and dropped."""
         if self.verified is not None:
-            micro, reached = self.verified
-            if micro != self.micro:
+            micro, reached = min(reversed(self.retests), key=lambda r: self.score(r[1]))
+            if micro != self.verified[0]:
+                self.findings.append("an earlier re-test was better than the last: the material written is the earlier one")
+            elif micro != self.micro:
                 self.findings.append("the budget ran out after the last re-test: the changes since are dropped")
         else:
             micro, reached = self.micro, {}

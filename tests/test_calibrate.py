@@ -122,3 +122,22 @@ def test_stiffness_step_reaches_young_and_poisson_within_a_small_budget(tmp_path
     saved = Material.model_validate(tomllib.loads((folder / "soft-start.toml").read_text()))
     assert saved.contact.modulus == pytest.approx(material.contact.modulus)
     assert (folder / "summary.md").read_text().count("|") > 10
+
+
+def test_the_best_complete_retest_is_kept(tmp_path):
+    """Rounds may make things worse (noise at small sizes): the material written is the re-test
+    with the smallest worst error in tolerances, not simply the last."""
+    from dempipe.calibrate import Calibration
+
+    cal = Calibration(load_material("medium"), CalibrationPlan(steps=("stiffness", "ucs")), tmp_path,
+                      RunOptions(runs_dir=tmp_path), echo=lambda s: None)
+    good, bad = Micro(1e9, 2.0, 1e6, 2e6, 0.5), Micro(2e9, 2.0, 1e6, 2e6, 0.5)
+    t = cal.targets
+    cal.retests = [(good, {"ucs": t["ucs"] * 1.05, "young": t["young"], "poisson": t["poisson"]}),
+                   (bad, {"ucs": t["ucs"] * 1.02, "young": t["young"] * 0.7, "poisson": t["poisson"]})]
+    cal.verified = cal.retests[-1]
+    cal.micro = bad
+    out = cal.summary("rounds done")
+    assert cal.kept == good
+    assert next(r for r in out["table"] if r["property"] == "young")["reached"] == t["young"]
+    assert any("earlier re-test" in f for f in out["findings"])
