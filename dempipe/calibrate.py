@@ -37,13 +37,12 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 import time
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Optional
 
-import numpy as np
 import pandas as pd
 import tomli_w
 from pydantic import Field, ValidationError
@@ -89,7 +88,10 @@ class CalibrationPlan(Strict):
                 raise ValueError(f"{name}: {(lo, hi)} must be 0 < low < high")
 
 
-STEPS = ("stiffness", "tensile", "ucs", "friction")
+# each step and the targets it searches for, in the seed's order
+STEP_TARGETS = {"stiffness": ("young", "poisson"), "tensile": ("tensile",), "ucs": ("ucs",),
+                "friction": ("friction_angle",)}
+STEPS = tuple(STEP_TARGETS)
 
 
 @dataclass
@@ -229,21 +231,19 @@ class Calibration:
     def _material_file(self, material: Material) -> Path:
         import hashlib
 
+        from .runs import _drop_none
+
         text = tomli_w.dumps(_drop_none(material.model_dump(mode="json")))
         path = self.folder / "trials" / f"{material.name}-{hashlib.sha256(text.encode()).hexdigest()[:10]}.toml"
         path.write_text(text)
         return path
 
     def _run(self, scenario: str, material: Material, extra: list[str], cost: int) -> dict:
-        from .runs import execute
+        from .runs import execute, read_status, resolve
 
         overrides = [f"material={self._material_file(material)}", f"rock.min_diameter={self.plan.min_diameter!r}",
                      f"rock.width={self.plan.width!r}", f"rock.height={self.plan.height!r}", *extra]
-        from .runs import resolve
-
         res = resolve(scenario, overrides, self.options.templates)
-        from .runs import read_status
-
         already = read_status(Path(self.options.runs_dir) / res.name)["state"] == "done" and not self.options.force
         if not already and self.tests + cost > self.plan.budget:
             raise BudgetSpent(f"the budget of {self.plan.budget} tests is spent ({self.tests} run)")
@@ -482,13 +482,11 @@ class Calibration:
     def run(self) -> dict:
         steps = {"stiffness": self.step_stiffness, "tensile": self.step_tensile,
                  "ucs": self.step_ucs, "friction": self.step_friction}
-        keys = {"stiffness": ("young", "poisson"), "tensile": ("tensile",), "ucs": ("ucs",),
-                "friction": ("friction_angle",)}
         stop = "rounds done"
         try:
             for rnd in range(self.plan.rounds):
                 for name in self.plan.steps:
-                    off = [k for k in keys[name] if k in self.targets and not self.within(k, self.reached.get(k))]
+                    off = [k for k in STEP_TARGETS[name] if k in self.targets and not self.within(k, self.reached.get(k))]
                     if rnd == 0 or off:
                         steps[name]()
                 got = self.verify()
@@ -501,9 +499,7 @@ class Calibration:
 
     def _searched(self) -> list[str]:
         """The targets the plan's steps search for."""
-        keys = {"stiffness": ("young", "poisson"), "tensile": ("tensile",), "ucs": ("ucs",),
-                "friction": ("friction_angle",)}
-        return [k for s in self.plan.steps for k in keys[s] if k in self.targets]
+        return [k for s in self.plan.steps for k in STEP_TARGETS[s] if k in self.targets]
 
     def _checked(self) -> list[str]:
         """The targets a calibration must meet to stop: T is dropped once given up."""
@@ -564,6 +560,7 @@ class Calibration:
         df.to_csv(self.folder / "iterations.csv", index=False)
 
     def calibrated_material(self, result: dict) -> Material:
+        """The base material with the kept micro-parameters; calibrated once a re-test ran."""
         m = apply(self.base, self.kept)
         m.calibrated = bool(result["verified"])
         return m
@@ -582,12 +579,6 @@ def _with(micro: Micro, **changes) -> Micro:
 def _get(m: dict, key: str, scale: float):
     v = m.get(key)
     return None if v is None else v * scale
-
-
-def _drop_none(obj):
-    if isinstance(obj, dict):
-        return {k: _drop_none(v) for k, v in obj.items() if v is not None}
-    return obj
 
 
 UNITS = {"ucs": (1e-6, "MPa"), "young": (1e-9, "GPa"), "poisson": (1.0, "-"), "tensile": (1e-6, "MPa"),
@@ -637,8 +628,10 @@ def write_material(material: Material, path: Path, result: dict) -> Path:
         head.append(f"# {r['property']}: target {r['target'] * s:.4g} {unit}, reached {got} {unit}")
     for f in result["findings"]:
         head.append("# finding: " + f)
+    from .runs import _drop_none
+
     text = "\n".join(head) + "\n" + tomli_w.dumps(_drop_none(material.model_dump(mode="json")))
-    Material.model_validate(__import__("tomllib").loads(text))  # what we write must load
+    Material.model_validate(tomllib.loads(text))  # what we write must load
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text)
     return path

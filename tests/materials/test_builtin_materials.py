@@ -4,7 +4,7 @@ targets within the calibration tolerance, in the same test `dempipe run ucs` run
 
 import pytest
 
-from dempipe.components.material import builtin_materials, load_material
+from dempipe.components.material import load_material
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
 
