@@ -8,15 +8,12 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
-import time
 from pathlib import Path
 from typing import Literal, Optional
 
 import numpy as np
 from pydantic import Field, model_validator
 
-from .. import engine
 from ..analysis import drilling
 from ..components.base import Strict
 from ..components.cleaning import Cleaning
@@ -27,8 +24,8 @@ from ..components.timestep import bonded_rock_timestep
 from ..errors import SimulationError
 from ..io.fix_print import read_fix_print
 from ..render import render
-from . import Prepared, RunOptions, Scene
-from .specimen import NEEDS, SpecimenScenario, SpecimenScene, engine_key, ensure_specimen, specimen_of
+from . import Prepared
+from .specimen import NEEDS, OnSpecimen, SpecimenScenario, SpecimenScene, engine_key, specimen_of
 
 
 class Study(Strict):
@@ -129,7 +126,7 @@ def cutter_disk_diameter(sc) -> float:
     return sc.cutter.particle_diameter or 0.5 * sc.rock.min_diameter
 
 
-class CuttingScene(Scene):
+class CuttingScene(OnSpecimen):
     name = "cutting"
     scenario_model = CuttingScenario
     summary = "a PDC cutter dragged across bonded rock (seed chapters 4, 5)"
@@ -190,17 +187,6 @@ class CuttingScene(Scene):
                                 ("fix", "print"), ("command", "change_box"), ("command", "delete_atoms")]
         return Prepared(decks={"in.lammps": render("cutting.lammps.j2", ctx, templates)}, styles=styles,
                         extra={"context": ctx, "needs": NEEDS})
-
-    def execute(self, run_dir: Path, sc, material, prepared: Prepared, options: RunOptions) -> dict:
-        t0 = time.time()
-        restart, spec_metrics = ensure_specimen(sc, options)
-        shutil.copy2(restart, run_dir / "specimen.restart")
-        done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
-                               progress=options.progress, label="cutting")
-        metrics = self.analyze(run_dir, sc, material, prepared)
-        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
-                        "specimen_disks": spec_metrics["disks"]})
-        return metrics
 
     def end_files(self, prepared: Prepared) -> list[str]:
         return ["cutting_end.json"]

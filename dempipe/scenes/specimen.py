@@ -18,8 +18,6 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Optional
 
-from pydantic import Field
-
 from .. import engine
 from ..components.base import THICKNESS
 from ..components.bonds import BOND_MODELS, BondGeometry
@@ -64,6 +62,27 @@ def ensure_specimen(sc, options: RunOptions) -> tuple[Path, dict]:
     # --force reruns the test, not the specimen it stands on
     run = execute_resolved(resolve_model(specimen_of(sc), options.templates), replace(options, force=False))
     return run.path / "specimen.restart", run.metrics
+
+
+class OnSpecimen(Scene):
+    """A scene that stands on a cached specimen and runs its one deck: the specimen's restart is
+    copied into the run folder, `before_run` may check it, the deck runs, and the metrics come
+    from the folder's files (`analyze`) plus what only the run knows."""
+
+    def before_run(self, run_dir: Path, sc, restart: Path) -> None:
+        """Checks of the specimen before the deck runs (none by default)."""
+
+    def execute(self, run_dir: Path, sc, material, prepared: Prepared, options: RunOptions) -> dict:
+        t0 = time.time()
+        restart, spec_metrics = ensure_specimen(sc, options)
+        shutil.copy2(restart, run_dir / "specimen.restart")
+        self.before_run(run_dir, sc, restart)
+        done = engine.run_deck(run_dir, prepared.main, prepared.styles, options.ranks,
+                               progress=options.progress, label=self.name)
+        metrics = self.analyze(run_dir, sc, material, prepared)
+        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
+                        "specimen_disks": spec_metrics["disks"]})
+        return metrics
 
 
 def cache_root(options: RunOptions) -> Path:

@@ -17,14 +17,12 @@ from __future__ import annotations
 import json
 import shutil
 import sys
-import time
 from pathlib import Path
 from typing import Optional
 
 import numpy as np
 from pydantic import model_validator
 
-from .. import engine
 from ..analysis import lab
 from ..components.grips import Pulling
 from ..errors import SimulationError
@@ -32,9 +30,8 @@ from ..geometry import layer_spans
 from ..io.fix_print import read_fix_print
 from ..io.lammps_data import read_data
 from ..render import render
-from . import Prepared, RunOptions, Scene
-from .specimen import SpecimenScenario
-from .specimen import NEEDS, ensure_specimen
+from . import Prepared
+from .specimen import NEEDS, OnSpecimen, SpecimenScenario
 from .ucs import lab_context, record_breaks
 
 
@@ -68,7 +65,7 @@ def grip_continuity(data, thickness: float, max_diameter: float) -> dict[str, bo
     return out
 
 
-class TensionScene(Scene):
+class TensionScene(OnSpecimen):
     name = "tension"
     scenario_model = TensionScenario
     summary = "direct tension between two grip layers (seed 3.4.1.4)"
@@ -85,22 +82,13 @@ class TensionScene(Scene):
         return Prepared(decks={"in.lammps": render("tension.lammps.j2", ctx, templates)}, styles=styles,
                         extra={"context": ctx, "needs": NEEDS})
 
-    def execute(self, run_dir: Path, sc, material, prepared: Prepared, options: RunOptions) -> dict:
-        t0 = time.time()
-        restart, spec_metrics = ensure_specimen(sc, options)
-        shutil.copy2(restart, run_dir / "specimen.restart")
+    def before_run(self, run_dir: Path, sc, restart: Path) -> None:
         # the data file holds the bonds the grip check reads; beside the restart it keeps the folder
         # analysable on its own
         shutil.copy2(restart.parent / "specimen.data", run_dir / "specimen.data")
         for text in grip_warnings(sc, grip_continuity(read_data(run_dir / "specimen.data"),
                                                       sc.loading.grip_thickness, sc.rock.max_diameter)):
             print(f"warning: {text}", file=sys.stderr)
-        done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
-                               progress=options.progress, label="tension")
-        metrics = self.analyze(run_dir, sc, material, prepared)
-        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
-                        "specimen_disks": spec_metrics["disks"]})
-        return metrics
 
     def end_files(self, prepared: Prepared) -> list[str]:
         return ["tension_end.json"]

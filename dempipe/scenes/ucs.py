@@ -18,13 +18,11 @@ import json
 import math
 import shutil
 import sys
-import time
 from pathlib import Path
 from typing import Optional
 
 import pandas as pd
 
-from .. import engine
 from ..analysis import lab
 from ..analysis.breaks import break_counts, find_breaks
 from ..components.base import THICKNESS
@@ -35,8 +33,8 @@ from ..errors import SimulationError
 from ..io.dump import read_dump
 from ..io.fix_print import read_fix_print
 from ..render import render
-from . import Prepared, RunOptions, Scene
-from .specimen import NEEDS, SpecimenScenario, engine_key, ensure_specimen, specimen_of
+from . import Prepared
+from .specimen import NEEDS, OnSpecimen, SpecimenScenario, engine_key, specimen_of
 
 class UcsScenario(SpecimenScenario):
     scene: str = "ucs"
@@ -109,7 +107,7 @@ def set_seating(ctx: dict, load: Loading, axial_stress: float, lateral_stress: O
     ctx["platens"] = dict(ctx["platens"], start_time=1e30)
 
 
-class UcsScene(Scene):
+class UcsScene(OnSpecimen):
     name = "ucs"
     scenario_model = UcsScenario
     summary = "unconfined compression between platens (seed 3.4.1.3)"
@@ -118,17 +116,6 @@ class UcsScene(Scene):
         ctx, styles = compression_context(sc, material, templates)
         return Prepared(decks={"in.lammps": render("ucs.lammps.j2", ctx, templates)}, styles=styles,
                         extra={"context": ctx, "needs": NEEDS})
-
-    def execute(self, run_dir: Path, sc, material, prepared: Prepared, options: RunOptions) -> dict:
-        t0 = time.time()
-        restart, spec_metrics = ensure_specimen(sc, options)
-        shutil.copy2(restart, run_dir / "specimen.restart")
-        done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
-                               progress=options.progress, label="ucs")
-        metrics = self.analyze(run_dir, sc, material, prepared)
-        metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
-                        "specimen_disks": spec_metrics["disks"]})
-        return metrics
 
     def end_files(self, prepared: Prepared) -> list[str]:
         return [prepared.extra["context"]["end_file"]]
