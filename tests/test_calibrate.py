@@ -141,3 +141,17 @@ def test_the_best_complete_retest_is_kept(tmp_path):
     assert cal.kept == good
     assert next(r for r in out["table"] if r["property"] == "young")["reached"] == t["young"]
     assert any("earlier re-test" in f for f in out["findings"])
+
+
+@pytest.mark.parametrize("args, field", [
+    (["medium", "--budget", "0"], "budget"),
+    (["medium", "--step", "dance"], "steps"),
+    (["no-such-rock"], "material"),
+])
+def test_calibrate_cli_refuses_bad_input_and_writes_nothing(tmp_path, args, field):
+    from tests.test_cli import dempipe
+
+    runs = tmp_path / "runs"
+    res = dempipe("calibrate", *args, "--runs-dir", str(runs))
+    assert res.returncode == 2 and field in res.stderr
+    assert not runs.exists()
