@@ -157,26 +157,20 @@ void BondDem::count_removed(int nremoved)
 
 void BondDem::write_restart(FILE *fp)
 {
+  // LAMMPS asks a bond style only for write_restart/read_restart, so the style's own settings
+  // (the flat joint's segment count) go first in the same record
+  write_settings(fp);
   const int nt = atom->nbondtypes;
   for (auto *c : coeffs) fwrite(&c[1], sizeof(double), nt, fp);
 }
 
 void BondDem::read_restart(FILE *fp)
 {
+  read_settings(fp);
   allocate();
   const int nt = atom->nbondtypes;
   if (comm->me == 0)
     for (auto *c : coeffs) utils::sfread(FLERR, &c[1], sizeof(double), nt, fp, nullptr, error);
   for (auto *c : coeffs) MPI_Bcast(&c[1], nt, MPI_DOUBLE, 0, world);
   for (int i = 1; i <= nt; i++) setflag[i] = 1;
-}
-
-void BondDem::write_restart_settings(FILE *fp)
-{
-  write_settings(fp);
-}
-
-void BondDem::read_restart_settings(FILE *fp)
-{
-  read_settings(fp);
 }

@@ -24,8 +24,6 @@ class BondDem : public Bond {
   double equilibrium_distance(int) override { return r0_max; }
   void write_restart(FILE *) override;
   void read_restart(FILE *) override;
-  void write_restart_settings(FILE *) override;
-  void read_restart_settings(FILE *) override;
 
  protected:
   const std::string style_name, state_id;
