@@ -55,6 +55,13 @@ def plugin_for(bond_model: str) -> str:
     return str(plugin_path()) if model is not None and model.plugin else ""
 
 
+def integrator_for(bond_model: str) -> str:
+    """The fix style that integrates disks bonded by `bond_model` (components.bonds.BondModel)."""
+    from .components.bonds import BOND_MODELS
+
+    return BOND_MODELS[bond_model].integrator
+
+
 def environment(user_dirs: Iterable[Path] = ()) -> jinja2.Environment:
     search = [str(Path(d)) for d in user_dirs] + [str(package_templates())]
     env = jinja2.Environment(
@@ -68,6 +75,7 @@ def environment(user_dirs: Iterable[Path] = ()) -> jinja2.Environment:
     env.filters["num"] = _num
     env.filters["name"] = _name
     env.globals["plugin_for"] = plugin_for
+    env.globals["integrator_for"] = integrator_for
     return env
 
 

@@ -126,3 +126,20 @@ def break_counts(breaks: pd.DataFrame) -> dict:
         "bonds_broken_unresolved": int(modes.get("unresolved", 0)),
         "break_criterion_at_record_median": float(breaks["criterion"].median()) if len(breaks) else 0.0,
     }
+
+
+def plugin_break_counts(record: pd.DataFrame, bonds_broken: int) -> dict:
+    """Break counts from a plugin bond style's own record (dempipe.io.bond_breaks).
+
+    A parallel bond goes at its first break, so each break is one broken bond. A flat joint's
+    segments break one by one: each is a micro-crack (tension red, shear blue in the seed's
+    Figs 6.11-6.12), and the joint itself is deleted, which `bonds_broken` counts, only once its
+    disks have moved apart by its diameter."""
+    modes = record["mode"].value_counts()
+    counts = {"cracks_tensile": int(modes.get("tension", 0)), "cracks_shear": int(modes.get("shear", 0)),
+              "joints_deleted": int(modes.get("deleted", 0))}
+    flat_joint = record.attrs.get("extra") == "segment"
+    recorded = counts["joints_deleted"] if flat_joint else counts["cracks_tensile"] + counts["cracks_shear"]
+    counts["break_modes"] = "flat-joint segments" if flat_joint else "parallel bonds"
+    counts["bonds_broken_unrecorded"] = int(bonds_broken) - recorded
+    return counts

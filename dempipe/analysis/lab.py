@@ -139,6 +139,7 @@ def moduli_linear_fit(
     n_nodes: int = 80,
     n_eval: int = 400,
     loaded_fraction: float = 0.05,
+    peak_fraction: float = 0.95,
 ) -> ElasticModuli:
     """E and nu from a straight line over the linear part of the pre-peak curve, found automatically.
 
@@ -147,10 +148,12 @@ def moduli_linear_fit(
 
     Rule (longest window whose fit stays within a noise band, everywhere):
 
-    1. Only the loading branch, start to peak stress, is searched, and only from
-       where the stress first reaches ``loaded_fraction`` of the peak: before that
-       the platens are still closing on the specimen, a flat stretch that is
-       perfectly straight but is no modulus.  Strain and
+    1. Only the loading branch is searched: from where the stress first reaches
+       ``loaded_fraction`` of the peak (before that the platens are still closing
+       on the specimen, a flat stretch that is perfectly straight but is no
+       modulus) to where it first reaches ``peak_fraction`` of it (a ductile
+       specimen, flat joints with slit contacts, may hold a long plateau before
+       its highest point: straight too, and no modulus either).  Strain and
        stress are scaled to [0, 1] by the pre-peak strain range and the peak.
     2. Candidate windows [A, B] have ends on ``n_nodes`` evenly spaced sample
        indices and span at least ``min_span`` of the pre-peak strain range.
@@ -177,7 +180,7 @@ def moduli_linear_fit(
     and the stress fit's R^2.
     """
     eps, sig, lat = _as_curve(axial_strain, axial_stress, lateral_strain)
-    ipk = int(np.nanargmax(sig))
+    ipk = int(np.argmax(sig >= peak_fraction * np.nanmax(sig)))
     if ipk < 4:
         raise ValueError("fewer than 5 points before the peak; cannot fit a linear section")
     m = ipk + 1

@@ -150,6 +150,9 @@ class BondModel:
     styles: tuple[tuple[str, str], ...]
     coefficients: Callable[..., dict]
     plugin: bool = False  # runs in dempipe's LAMMPS plugin (the deck loads it first)
+    # the bonded disks' integrator: only bpm/rotational reads the disks' orientation (quaternions,
+    # which nve/bpm/sphere updates at ~16 % of a step's cost); the others need the spin alone
+    integrator: str = "nve/sphere"
 
 
 BOND_MODELS: dict[str, BondModel] = {
@@ -157,7 +160,8 @@ BOND_MODELS: dict[str, BondModel] = {
         "spring", "_bond_spring.j2", (("bond", "bpm/spring"),), spring_coefficients
     ),
     "rotational": BondModel(
-        "rotational", "_bond_rotational.j2", (("bond", "bpm/rotational"),), rotational_coefficients
+        "rotational", "_bond_rotational.j2", (("bond", "bpm/rotational"),), rotational_coefficients,
+        integrator="nve/bpm/sphere",
     ),
     # its style is in the plugin, loaded by the deck itself: nothing to ask the engine for first
     "parallel": BondModel("parallel", "_bond_parallel.j2", (("command", "plugin"),), parallel_coefficients,

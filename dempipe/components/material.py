@@ -77,6 +77,11 @@ class Bond(Strict):
     joint_friction: float = Field(
         0.5, ge=0, le=10, description="mu of unbonded flat-joint segments, - (`flatjoint` only)")
     joint_seed: int = Field(1, ge=1, le=2**31 - 1, description="seed of the bonded/gapped/slit draw (`flatjoint` only)")
+    installation_gap_ratio: float = Field(
+        0.0, ge=0, le=1,
+        description="g_i / R_min: bonds are installed between disks whose surfaces are at most g_i apart "
+                    "(0: only between touching disks). PFC's installation gap; it raises the bond "
+                    "coordination number (Potyondy 2012), and with it the flat joint's UCS / T")
 
     def model_post_init(self, __context) -> None:
         if self.model not in BOND_MODELS:

@@ -25,6 +25,11 @@ class Loading(Strict):
     strain_limit: float = Field(0.02, gt=0, le=0.5, description="stop at this axial strain at the latest, -")
     wall_stiffness_factor: float = Field(1.1, gt=0, le=1000, description="platen kn / disk kn (seed 4.2.2: 1.1), -")
     local_damping: float = Field(0.7, ge=0, lt=1, description="local (Cundall) damping, -")
+    gauge_band: float = Field(
+        0.5, gt=0, le=1,
+        description="height of the lateral strain gauge's band, centred on the specimen, / specimen height, - "
+                    "(0.5: the middle half, like PFC's gauge balls at mid-height; 1: the full height, "
+                    "which reads the platens' crumbling corners too)")
     dt_safety: float = Field(0.15, gt=0, le=1, description="time step / sqrt(m_min / k_max), -")
     sample_strain: float = Field(5e-6, gt=0, le=0.01, description="axial strain between series samples, - (5e-6: ~250 samples to a 48.9 MPa / 39 GPa peak, enough for the automatic linear fit)")
     seat_stress: float = Field(

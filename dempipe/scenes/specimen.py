@@ -136,6 +136,8 @@ def specimen_context(rock: Rock, packing: Packing, relax: Relax, material, therm
         "neighbor": neighbor_settings(d_max),
         "comm_cutoff": 2.5 * d_max,
         "max_bonds_per_disk": 12,
+        # bonds reach across surface gaps up to g_i (material.bond.installation_gap_ratio)
+        "installation_gap": material.bond.installation_gap_ratio * rock.min_diameter / 2,
         "max_special_per_disk": 60,
         "thermo_every": thermo_every,
         "pack": {

@@ -24,12 +24,13 @@ from typing import Optional
 import pandas as pd
 
 from ..analysis import lab
-from ..analysis.breaks import break_counts, find_breaks
+from ..analysis.breaks import break_counts, find_breaks, plugin_break_counts
 from ..components.base import THICKNESS
 from ..components.break_record import break_record_context
 from ..components.platens import Loading
 from ..components.timestep import bonded_rock_timestep
 from ..errors import SimulationError
+from ..io.bond_breaks import read_bond_breaks
 from ..io.dump import read_dump
 from ..io.fix_print import read_fix_print
 from ..render import render
@@ -84,7 +85,11 @@ def compression_context(sc, material, templates) -> tuple[dict, list]:
         "platens": {"kn": kw, "restitution": material.contact.restitution, "speed": load.platen_speed,
                     "ramp_time": ctx["ramp_time"], "strain_limit": load.strain_limit, "start_time": 0.0,
                     "stop_fraction": load.stop_fraction, "local_damping": load.local_damping},
-        "gauge": {"layer": sc.rock.max_diameter}, "servo": load.servo(kw, ctx["dt"]),
+        # the lateral gauge reads a band about mid-height: disks at the platens' corners crumble
+        # off first and would move a full-height layer's mean (flat joint: nu > 1)
+        "gauge": {"layer": sc.rock.max_diameter, "ylo": 0.5 * (1 - load.gauge_band) * sc.rock.height,
+                  "yhi": 0.5 * (1 + load.gauge_band) * sc.rock.height},
+        "servo": load.servo(kw, ctx["dt"]),
         "series_file": "ucs_series.txt", "end_file": "ucs_end.json",
     })
     set_seating(ctx, load, load.seat_stress, None)
@@ -159,6 +164,8 @@ def record_breaks(run_dir: Path, breaks: Optional[dict], bonds_broken: int) -> d
     bond_breaks.csv and compresses the two record files (kept: nothing is thrown away)."""
     if breaks is None:
         return {"break_modes": "not split: bpm/spring breaks on |strain| alone (analysis.breaks)"}
+    if breaks["plugin"]:
+        return plugin_break_counts(read_bond_breaks(run_dir / breaks["record_file"]), bonds_broken)
     bond_file, disk_file = run_dir / breaks["bond_file"], run_dir / breaks["disk_file"]
     # analysed again (`dempipe analyze`): the records are already compressed
     bond_in, disk_in = (p if p.exists() else p.with_name(p.name + ".gz") for p in (bond_file, disk_file))

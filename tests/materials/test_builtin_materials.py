@@ -17,7 +17,9 @@ def test_builtin_materials_are_calibrated(name):
 @pytest.mark.engine
 def test_medium_retested_from_its_file_meets_ucs_e_nu(tmp_path, cache_dir):
     m = load_material("medium")
-    run = execute("ucs", ["material=medium"], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
+    # calibrated (bpm/rotational) with the full-height lateral gauge, before the mid-height band
+    # became the default: retested as calibrated (the middle half reads nu 0.167, README)
+    run = execute("ucs", ["material=medium", "loading.gauge_band=1.0"], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
     got = run.metrics
     assert got["ucs"] == pytest.approx(m.targets.ucs, rel=0.10)
     assert got["young_fit"] == pytest.approx(m.targets.young, rel=0.10)
