@@ -1,11 +1,12 @@
-"""Speed of dempipe's dem/parallel bond against LAMMPS's bpm/rotational and bpm/spring, side by side.
+"""Speed of dempipe's dem/parallel and dem/flatjoint bonds against LAMMPS's bpm/rotational and bpm/spring, side by side.
 
 One 2D bonded lattice (~30k disks, default 174 x 174 on a triangular lattice, touching, 70 % of
 the touching pairs bonded at random: mean bond coordination ~4.2 like a generated specimen, and
 every disk is in contact with its six neighbours through the pair style), the medium concrete's
 micro-parameters through each model's own mapping (dempipe.components.bonds), the same time step
 (the stiffest model's), small random velocities so the lattice jiggles without breaking, local
-damping as the scenes use. Each model runs STEPS steps, REPEATS times in turn; the rate is
+damping as the scenes use, and each model on the integrator the scenes give it (nve/sphere;
+nve/bpm/sphere for bpm/rotational, which needs the quaternions). Each model runs STEPS steps, REPEATS times in turn; the rate is
 disks x steps / LAMMPS's own loop time (setup excluded), best of the repeats. On a shared machine
 the wall time says more about the neighbours than about the code, so the table also gives the
 rate per CPU second (loop time x LAMMPS's "% CPU use"), which the ratios are taken from. Usage:
@@ -35,8 +36,10 @@ from dempipe.components.bonds import BOND_MODELS, BondGeometry
 from dempipe.components.material import load_material
 from dempipe.components.timestep import disk_mass
 from dempipe.plugin import plugin_path
+from dempipe.render import render
 
 RADIUS = 2.5e-4  # m
+MODELS = ("parallel", "flatjoint", "rotational", "spring")
 
 
 def lattice(side: int, seed: int = 1):
@@ -81,18 +84,6 @@ def write_lattice(path: Path, pos, bonds, vel, density: float) -> None:
             fh.write(f"{k} 1 {a} {b}\n")
 
 
-PARTIALS = {
-    "spring": "special_bonds lj 0 1 1 coul 1 1 1\nbond_style bpm/spring break yes smooth no\n"
-              "bond_coeff 1 {k!r} {epsilon_c!r} {gamma!r}",
-    "rotational": "special_bonds lj 0 1 1 coul 1 1 1\nbond_style bpm/rotational break yes smooth no\n"
-                  "bond_coeff 1 {kr!r} {ks!r} {kt!r} {kb!r} {fcr!r} {fcs!r} {tct!r} {tcb!r} {gamma_r!r} "
-                  "{gamma_s!r} {gamma_t!r} {gamma_b!r}",
-    "parallel": "special_bonds lj 1 1 1 coul 1 1 1\nbond_style dem/parallel\n"
-                "bond_coeff 1 {kn_bar!r} {ks_bar!r} {lambda!r} {sigma_c!r} {cohesion!r} {phi_deg!r} "
-                "{gamma_n!r} {gamma_s!r}",
-}
-
-
 def deck(model: str, coeffs: dict, contact, dt: float, steps: int, density: float, integrator: str) -> str:
     plugin = f"plugin load {plugin_path()}\n" if BOND_MODELS[model].plugin else ""
     return f"""units si
@@ -105,7 +96,8 @@ newton on off
 set group all density/disc {density!r}
 pair_style granular
 pair_coeff * * hooke {contact.kn!r} {contact.restitution!r} tangential linear_history {contact.kt!r} 1.0 {contact.friction!r} damping coeff_restitution
-{PARTIALS[model].format(**coeffs)}
+special_bonds lj 0 1 1 coul 1 1 1
+{render(BOND_MODELS[model].partial, {"bond": coeffs})}
 neighbor {0.3 * RADIUS!r} bin
 neigh_modify delay 0 every 1 check yes
 fix integrate all {integrator} disc
@@ -131,7 +123,7 @@ def main(argv: list[str]) -> None:
     pos, bonds, vel = lattice(side)
     geom = BondGeometry(RADIUS, disk_mass(material.density, RADIUS), material.contact.damping_ratio)
     coeffs = {}
-    for name in ("parallel", "rotational", "spring"):
+    for name in MODELS:
         bond = material.bond.model_copy(update={"model": name, "friction_angle": 30.0})
         coeffs[name] = BOND_MODELS[name].coefficients(bond, geom)
     m = disk_mass(material.density, RADIUS)
@@ -141,10 +133,9 @@ def main(argv: list[str]) -> None:
     work = Path(tempfile.mkdtemp(prefix="dempipe-plugin-speed-"))
     write_lattice(work / "lattice.data", pos, bonds, vel, material.density)
     rows = []
-    # the scenes integrate with nve/bpm/sphere (bpm/rotational needs its quaternions); the
-    # parallel bond and bpm/spring need only omega, so nve/sphere is also valid for them
-    runs = [(name, "nve/bpm/sphere") for name in ("parallel", "rotational", "spring")]
-    runs += [("parallel", "nve/sphere"), ("spring", "nve/sphere")]
+    # each model on the integrator the scenes give it (BondModel.integrator): nve/bpm/sphere
+    # only for bpm/rotational, which needs the quaternions
+    runs = [(name, BOND_MODELS[name].integrator) for name in MODELS]
     best = {}
     for rep in range(repeats):
         for name, integrator in runs:
@@ -165,16 +156,15 @@ def main(argv: list[str]) -> None:
     print(f"machine: {platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}, "
           f"{ranks} MPI rank(s), dt {dt:.4g} s")
     print("| bond model | LAMMPS style | integrator | disks | bonds (start / end) | steps | loop time (s) | "
-          "CPU time (s) | atom-steps per CPU s | this CPU time / parallel's |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    styles = {"parallel": "dem/parallel (plugin)", "rotational": "bpm/rotational", "spring": "bpm/spring"}
-    base = {integ: cpu for name, integ, *_, cpu in rows if name == "parallel"}
-    for name, integ, n, b0, b1, s, loop, cpu in rows:
-        ref = base.get(integ, base["nve/bpm/sphere"])
-        print(f"| {name} | {styles[name]} | {integ} | {n} | {b0} / {b1} | {s} | {loop:.2f} | {cpu:.2f} | "
-              f"{n * s / cpu:.3g} | {cpu / ref:.2f} |")
-    print(f"(best of {repeats}; rotational's ratio is against the parallel bond on nve/bpm/sphere and, "
-          f"where given below, on nve/sphere: {best[('rotational', 'nve/bpm/sphere')][-1] / base['nve/sphere']:.2f})")
+          "CPU time (s) | atom-steps per CPU s | rate / bpm/rotational's | rate / bpm/spring's |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    styles = {"parallel": "dem/parallel (plugin)", "flatjoint": "dem/flatjoint (plugin)",
+              "rotational": "bpm/rotational", "spring": "bpm/spring"}
+    rate = {name: n * st / cpu for name, _, n, _, _, st, _, cpu in rows}
+    for name, integ, n, b0, b1, st, loop, cpu in rows:
+        print(f"| {name} | {styles[name]} | {integ} | {n} | {b0} / {b1} | {st} | {loop:.2f} | {cpu:.2f} | "
+              f"{rate[name]:.3g} | {rate[name] / rate['rotational']:.2f} | {rate[name] / rate['spring']:.2f} |")
+    print(f"(best of {repeats} per model, interleaved)")
     shutil.rmtree(work, ignore_errors=True)
 
 

@@ -10,6 +10,14 @@ Table F-1):
 4. the friction angle from confined tests (Mohr-Coulomb fit, Appendix B), by the contact
    friction mu.
 
+On a flat-joint material (bond model `flatjoint`, seed 6.2's own list) two knobs differ, because
+its specimens fail in compression by tensile segment cracks and the bond cohesion barely acts
+(README, "Flat-joint rocks"): step 3 searches the slit fraction (1 - bonded - gapped) for the
+target UCS / T and then scales both bond strengths to the UCS; step 4 searches the flat joints'
+own friction (`joint_friction`). E and nu are matched, and re-tested, with strong bonds, as the
+seed's steps 1-2 say: a flat-joint specimen with slit joints dilates from its first cracks, so
+the full test's linear-fit nu measures that, not an elastic constant (both are reported).
+
 Here each step is a one-dimensional root search by scipy's Brent method (`scipy.optimize.brentq`)
 once a bracket is found, and the steps repeat in rounds until every target is within tolerance
 of a full re-test or the budget of simulated tests is spent. Three exact properties of the
@@ -41,7 +49,7 @@ import time
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable, Literal, Optional
 
 import pandas as pd
 import tomli_w
@@ -73,7 +81,12 @@ class CalibrationPlan(Strict):
     stiffness_strain: float = Field(1.0, gt=0, le=20, description="stiffness-step strain limit / (target UCS / target E), -")
     stiffness_ratio_bounds: tuple[float, float] = Field((1.0, 20.0), description="kn/ks searched within, -")
     shear_ratio_bounds: tuple[float, float] = Field((0.25, 20.0), description="tau_c / sigma_c searched within, -")
-    friction_bounds: tuple[float, float] = Field((0.05, 2.0), description="contact friction searched within, -")
+    friction_bounds: tuple[float, float] = Field((0.05, 2.0), description="contact (flat joint: joint) friction searched within, -")
+    bonded_bounds: tuple[float, float] = Field(
+        (0.3, 1.0), description="flat joint: bonded fraction searched within, -")
+    flat_joint_fraction: Literal["slit", "gapped"] = Field(
+        "slit", description="flat joint: the unbonded kind the UCS/T search trades bonded joints for "
+                            "(the other kind's fraction stays as in the material)")
     steps: tuple[str, ...] = Field(("stiffness", "tensile", "ucs", "friction"), description="steps to run, in the seed's order")
 
     def model_post_init(self, __context) -> None:
@@ -82,7 +95,7 @@ class CalibrationPlan(Strict):
             raise ValueError(f"steps: unknown {bad}; allowed: {list(STEPS)}")
         if any(p < 0 for p in self.pressures):
             raise ValueError(f"pressures: {self.pressures} holds a negative pressure; allowed >= 0 Pa")
-        for name in ("stiffness_ratio_bounds", "shear_ratio_bounds", "friction_bounds"):
+        for name in ("stiffness_ratio_bounds", "shear_ratio_bounds", "friction_bounds", "bonded_bounds"):
             lo, hi = getattr(self, name)
             if not 0 < lo < hi:
                 raise ValueError(f"{name}: {(lo, hi)} must be 0 < low < high")
@@ -102,12 +115,20 @@ class Micro:
     stiffness_ratio: float  # kn/ks of the contact; the bond's keeps its ratio to it
     tensile_strength: float  # Pa, bond sigma_c
     shear_strength: float  # Pa, bond tau_c
-    friction: float  # contact mu
+    friction: float  # contact mu (flat joint: the joints' mu)
+    bonded_fraction: float = 1.0  # flat joint: phi_B
+    gapped_fraction: float = 0.0  # flat joint: phi_G (slit: the rest)
 
     @classmethod
     def of(cls, m: Material) -> "Micro":
+        flat = is_flat_joint(m)
         return cls(m.contact.modulus, m.contact.stiffness_ratio, m.bond.tensile_strength,
-                   m.bond.shear_strength, m.contact.friction)
+                   m.bond.shear_strength, m.bond.joint_friction if flat else m.contact.friction,
+                   m.bond.bonded_fraction, m.bond.gapped_fraction)
+
+
+def is_flat_joint(m: Material) -> bool:
+    return m.bond.model == "flatjoint"
 
 
 def apply(base: Material, micro: Micro, strength_factor: float = 1.0) -> Material:
@@ -122,7 +143,12 @@ def apply(base: Material, micro: Micro, strength_factor: float = 1.0) -> Materia
     m.bond.stiffness_ratio = micro.stiffness_ratio * rm
     m.bond.tensile_strength = micro.tensile_strength * strength_factor
     m.bond.shear_strength = micro.shear_strength * strength_factor
-    m.contact.friction = micro.friction
+    if is_flat_joint(base):
+        m.bond.joint_friction = micro.friction
+        m.bond.bonded_fraction = micro.bonded_fraction
+        m.bond.gapped_fraction = micro.gapped_fraction
+    else:
+        m.contact.friction = micro.friction
     return m
 
 
@@ -207,6 +233,10 @@ class Calibration:
     _strong: Optional[tuple] = None  # (E, modulus, nu, kn/ks) of the last strong-bond test
     t0: float = field(default_factory=time.time)
 
+    @property
+    def flat(self) -> bool:
+        return is_flat_joint(self.base)
+
     def __post_init__(self):
         self.micro = self.micro or Micro.of(self.base)
         (self.folder / "trials").mkdir(parents=True, exist_ok=True)
@@ -265,6 +295,8 @@ class Calibration:
             "Ec_GPa": micro.modulus / 1e9, "krat": micro.stiffness_ratio,
             "bond_tensile_MPa": micro.tensile_strength * factor / 1e6,
             "bond_cohesion_MPa": micro.shear_strength * factor / 1e6, "friction": micro.friction,
+            "bonded_ratio": micro.bonded_fraction if self.flat else None,
+            "gapped_ratio": micro.gapped_fraction if self.flat else None,
             "E_GPa": _get(m, "young_fit", 1e-9), "nu_percent": _get(m, "poisson_fit", 100.0),
             "T_MPa": _get(m, "tensile_strength", 1e-6),
             "UCS_MPa": _get(m, "ucs", 1e-6) if factor == 1.0 else None,  # strong bonds: no strength
@@ -384,6 +416,8 @@ class Calibration:
         root search on the log of the common factor, whose first guess is exact proportionality)
         and the T/UCS ratio reached is a finding."""
         u_t = self.targets["ucs"]
+        if self.flat and "tensile" in self.targets:
+            return self._step_ucs_flat_joint(u_t, self.targets["tensile"])
         last = {}
 
         def residual(log_q: float) -> float:
@@ -408,29 +442,73 @@ class Calibration:
             base = _with(self.micro, shear_strength=self.micro.tensile_strength * math.exp(best))
             r_best = math.log(self.ucs("ucs", base)["ucs"] / u_t)  # reused: the best ratio was tested
 
-            def scaled(log_s: float) -> float:
-                k = math.exp(log_s)
-                micro = _with(base, tensile_strength=base.tensile_strength * k, shear_strength=base.shear_strength * k)
-                m = self.ucs("ucs", micro)
-                self.micro = micro
-                return math.log(m["ucs"] / u_t)
-
-            try:  # first guess UCS ~ s^1.2 (measured on weak and medium); the search corrects it
-                log_s = root_search(scaled, 0.0, -r_best / 1.2, math.log(0.01), math.log(1000.0), ok, xtol=0.005,
-                                    known={0.0: r_best})
-            except Unreachable as exc2:
-                log_s = exc2.args[0]
-            k = math.exp(log_s)
-            self.micro = _with(base, tensile_strength=base.tensile_strength * k, shear_strength=base.shear_strength * k)
+            self.micro = self._scale_strengths_to_ucs(base, r_best, u_t, ok)
+            k = self.micro.tensile_strength / base.tensile_strength
             self.findings.append(
                 f"UCS: tau_c/sigma_c within {self.plan.shear_ratio_bounds} does not reach UCS {u_t:.4g} Pa at the "
                 f"calibrated T; both bond strengths scaled x{k:.3g} to the UCS and T given up (the parallel "
                 "bond's UCS/T ceiling, seed 3.5)")
             self.t_unreachable = True
 
+    def _scale_strengths_to_ucs(self, base: Micro, r_base: float, u_t: float, ok) -> Micro:
+        """Both bond strengths x s until the UCS is met (first guess UCS ~ s^1.2, measured on the
+        weak and medium concretes; the search corrects it)."""
+        def scaled(log_s: float) -> float:
+            k = math.exp(log_s)
+            micro = _with(base, tensile_strength=base.tensile_strength * k, shear_strength=base.shear_strength * k)
+            m = self.ucs("ucs", micro)
+            self.micro = micro
+            return math.log(m["ucs"] / u_t)
+
+        try:
+            log_s = root_search(scaled, 0.0, -r_base / 1.2, math.log(0.01), math.log(1000.0), ok, xtol=0.005,
+                                known={0.0: r_base})
+        except Unreachable as exc:
+            log_s = exc.args[0]
+        k = math.exp(log_s)
+        return _with(base, tensile_strength=base.tensile_strength * k, shear_strength=base.shear_strength * k)
+
+    def _step_ucs_flat_joint(self, u_t: float, t_t: float) -> None:
+        """Flat joint: UCS / T by trading bonded joints for slit ones (or gapped ones: the plan's
+        `flat_joint_fraction`; the other kind's fraction stays), a root search on the bonded
+        fraction, each trial a UCS and a tension test; then both strengths scaled to the UCS (T
+        follows in proportion; the next round's tensile step corrects what is left)."""
+        ok = lambda r: abs(math.exp(r) - 1) <= self.plan.aim * self.plan.tolerance
+        slit = 1.0 - self.micro.bonded_fraction - self.micro.gapped_fraction
+        fixed = self.micro.gapped_fraction if self.plan.flat_joint_fraction == "slit" else slit
+        lo, hi = self.plan.bonded_bounds[0], min(self.plan.bonded_bounds[1], 1.0 - fixed)
+        last = {}
+
+        def fractions(b: float) -> dict:
+            gapped = fixed if self.plan.flat_joint_fraction == "slit" else max(0.0, 1.0 - b - fixed)
+            return {"bonded_fraction": b, "gapped_fraction": gapped}
+
+        def ratio_residual(b: float) -> float:
+            micro = _with(self.micro, **fractions(b))
+            u = self.ucs("ucs", micro)["ucs"]
+            t = self.tension("ucs", micro)["tensile_strength"]
+            self.micro = micro
+            last.update(ucs=u, tensile=t)
+            return math.log((u / t) / (u_t / t_t))
+
+        b0 = min(max(self.micro.bonded_fraction, lo), hi)
+        r0 = ratio_residual(b0)
+        b = b0
+        if not ok(r0):
+            # more slit joints, higher UCS / T: first guess from a unit slope in log ratio per 0.2 of phi_B
+            try:
+                b = root_search(ratio_residual, b0, b0 + 0.2 * r0, lo, hi, ok, xtol=0.005, known={b0: r0})
+            except Unreachable as exc:
+                b = exc.args[0]
+                self.findings.append(f"UCS/T: bonded fraction within ({lo}, {hi}) gives UCS/T at best "
+                                     f"{last['ucs'] / last['tensile']:.2f}, target {u_t / t_t:.2f}")
+        base = _with(self.micro, **fractions(b))
+        r_base = math.log(self.ucs("ucs", base)["ucs"] / u_t)  # reused: tested in the search
+        self.micro = base if ok(r_base) else self._scale_strengths_to_ucs(base, r_base, u_t, ok)
+
     def step_friction(self) -> None:
-        """Friction angle by the contact friction (seed 6.2 step 5): confined tests at the plan's
-        pressures, Mohr-Coulomb fit; root search on mu."""
+        """Friction angle by the contact friction (seed 6.2 step 5; flat joint: the joints' own
+        friction): confined tests at the plan's pressures, Mohr-Coulomb fit; root search on mu."""
         if "friction_angle" not in self.targets:
             return
         phi_t = self.targets["friction_angle"]
@@ -454,7 +532,8 @@ class Calibration:
             mu = root_search(residual, x0, guess, lo, hi, ok, xtol=0.01, known={x0: r0})
         except Unreachable as exc:
             mu = exc.args[0]
-            self.findings.append(f"friction angle: contact friction within {self.plan.friction_bounds} gives "
+            self.findings.append(f"friction angle: {'joint' if self.flat else 'contact'} friction within "
+                                 f"{self.plan.friction_bounds} gives "
                                  f"at best {self.reached.get('friction_angle', float('nan')):.1f} deg, target {phi_t}")
         self.micro.friction = mu
 
@@ -465,7 +544,12 @@ class Calibration:
         m = self.ucs("verify", self.micro)
         got = {"ucs": m["ucs"], "young": m["young_fit"], "poisson": m["poisson_fit"],
                "young_half_peak": m["young_half_peak"], "poisson_half_peak": m["poisson_half_peak"]}
-        if self._strong is not None and m["young_fit"] > 0 and self._strong[3] == self.micro.stiffness_ratio:
+        if self.flat and ("young" in self.targets or "poisson" in self.targets):
+            # seed 6.2 steps 1-2: E and nu of a flat-joint rock are its strong-bond values
+            strong = self.ucs("verify", self.micro, strong=True)
+            got.update({"young_full_test": got["young"], "poisson_full_test": got["poisson"],
+                        "young": strong["young_fit"], "poisson": strong["poisson_fit"]})
+        elif self._strong is not None and m["young_fit"] > 0 and self._strong[3] == self.micro.stiffness_ratio:
             e_strong, modulus, nu_strong, _ = self._strong  # strong-bond E at the current modulus, by proportion
             self.strong_e_over_full = e_strong * self.micro.modulus / modulus / m["young_fit"]
             if m["poisson_fit"] > 0:
@@ -550,6 +634,7 @@ class Calibration:
                "wall_time_s": time.time() - self.t0, "table": rows, "findings": self.findings,
                "micro": micro.__dict__, "plan": self.plan.model_dump(mode="json"),
                "half_peak": {k: reached[k] for k in ("young_half_peak", "poisson_half_peak") if k in reached},
+               "full_test": {k: reached[k] for k in ("young_full_test", "poisson_full_test") if k in reached},
                "verified": self.verified is not None}
         (self.folder / "summary.json").write_text(json.dumps(out, indent=2))
         (self.folder / "summary.md").write_text(summary_markdown(out))
@@ -601,6 +686,10 @@ def summary_markdown(out: dict) -> str:
             err = f"{100 * r['error']:+.1f} %"
         within = "yes" if r["within"] else ("no" if r.get("searched", True) else "no (step not run)")
         lines.append(f"| {r['property']} ({unit}) | {r['target'] * s:.4g} | {got} | {err} | {within} |")
+    full = out.get("full_test") or {}
+    if full:
+        lines.append(f"\nE and nu above are strong-bond values (flat joint, seed 6.2 steps 1-2); the full UCS "
+                     f"test's linear fit gave E {full['young_full_test'] / 1e9:.4g} GPa, nu {full['poisson_full_test']:.3g}.")
     for f in out["findings"]:
         lines.append(f"\nFinding: {f}")
     return "\n".join(lines) + "\n"
@@ -626,6 +715,10 @@ def write_material(material: Material, path: Path, result: dict) -> Path:
         s, unit = UNITS[r["property"]]
         got = "-" if r["reached"] is None else f"{r['reached'] * s:.4g}"
         head.append(f"# {r['property']}: target {r['target'] * s:.4g} {unit}, reached {got} {unit}")
+    full = result.get("full_test") or {}
+    if full:
+        head.append(f"# (E and nu with strong bonds, seed 6.2 steps 1-2; the full UCS test's linear fit: "
+                    f"E {full['young_full_test'] / 1e9:.4g} GPa, nu {full['poisson_full_test']:.3g})")
     for f in result["findings"]:
         head.append("# finding: " + f)
     from .runs import _drop_none
