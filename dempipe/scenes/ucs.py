@@ -90,7 +90,7 @@ def compression_context(sc, material, templates) -> tuple[dict, list]:
         "gauge": {"layer": sc.rock.max_diameter, "ylo": 0.5 * (1 - load.gauge_band) * sc.rock.height,
                   "yhi": 0.5 * (1 + load.gauge_band) * sc.rock.height},
         "servo": load.servo(kw, ctx["dt"]),
-        "series_file": "ucs_series.txt", "end_file": "ucs_end.json",
+        "series_file": "ucs_series.txt", "end_file": "ucs_end.json", "escape_margin": 0.5 * sc.rock.max_diameter,
     })
     set_seating(ctx, load, load.seat_stress, None)
     styles = spec.styles + [("fix", "wall/gran/region"), ("fix", "print"), ("fix", "controller"),
@@ -150,7 +150,7 @@ def compression_metrics(run_dir: Path, ctx: dict) -> dict:
         raise SimulationError(f"{ctx['series_file']}: only {len(series)} samples")
     metrics = ucs_metrics(series)
     metrics.update({k: end[k] for k in ("bonds_broken", "bonds_initial", "steps", "gauge_left_disks",
-                                         "gauge_right_disks", "seat_steps", "seated_axial_stress")})
+                                         "gauge_right_disks", "seat_steps", "seated_axial_stress", "disks_escaped")})
     if not end["seated"]:
         text = f"{ctx['end_file']}: seating did not reach its targets within loading.seat_chunks; loaded anyway"
         print(f"warning: {text}", file=sys.stderr)

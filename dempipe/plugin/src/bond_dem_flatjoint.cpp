@@ -18,7 +18,8 @@
      3. force   Fn = sum sigma_e A_e (tension), Fs = sum tau_e A_e, M = sum sigma_e A_e xi_e
    Force on b: -Fn n + Fs t, torque on b: -l_b Fs + M; on a the opposite force, torque -l_a Fs - M.
    The joint replaces the contact between its disks (special_bonds lj 0 1 1): it is deleted when
-   the relative displacement of the disks (accumulated shear, opening) exceeds its diameter 2R,
+   the relative displacement of the facets (accumulated shear plus R |theta|, opening) exceeds
+   its diameter 2R,
    and the disks then touch through the pair style again (seed 3.5.1, 3.5.2). Segment breaks and
    deletions are recorded.
 
@@ -125,6 +126,9 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
   // the forces a run's setup recomputes at unchanged positions must not increment the state
   const double inc = update->setupflag ? 0.0 : update->dt;
   const int ns = nstate();
+  // divisions are the slow part of this loop: the per-joint constants of N once
+  const double inv_nseg = 1.0 / nseg;
+  const double xi2_sum = nseg * (nseg * nseg - 1) / 12.0;    // sum of (xi_e / w)^2
   int ndeleted = 0;
   double r0max = r0_max;
 
@@ -156,7 +160,7 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
     const double ra = radius[a], rb = radius[b];
     const double la = ra + 0.5 * (L - ra - rb), lb = L - la;
     const double R = coeffs[LAMBDA][type] * (ra < rb ? ra : rb);
-    const double w = 2.0 * R / nseg;    // segment length; area w x 1 m
+    const double w = 2.0 * R * inv_nseg;    // segment length; area w x 1 m
 
     const double dvx = v[b][0] - v[a][0], dvy = v[b][1] - v[a][1];
     const double vs = dvx * tx + dvy * ty - omega[a][2] * la - omega[b][2] * lb;
@@ -165,9 +169,13 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
     const double dtau = -coeffs[KS][type] * vs * inc;
     const double gc = (L - s[L0]) + (s[KIND] == GAPPED ? coeffs[GAP][type] : 0.0);
 
-    // deleted once the disks have moved apart by more than the joint's diameter
+    // deleted once the disks have moved apart by more than the joint's diameter: the facet ends'
+    // tangential displacement (slide plus the relative rotation's R |theta|: disks that roll on
+    // each other carry their facets apart too, and the small-rotation gap law above would
+    // otherwise push them apart with kn |theta| R) and the opening
     const double open = gc > 0.0 ? gc : 0.0;
-    if (s[US] * s[US] + open * open > 4.0 * R * R) {
+    const double slide = std::fabs(s[US]) + std::fabs(s[THETA]) * R;
+    if (slide * slide + open * open > 4.0 * R * R) {
       if (a < nlocal) {
         state->record_break(now(), x[a][0] + la * nx, x[a][1] + la * ny, 3, tag[a], tag[b], 0.0, 0.0, -1.0);
         ndeleted++;
@@ -181,6 +189,26 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
     const double kn = coeffs[KN][type], mu = coeffs[MU][type];
     const double sigma_b = coeffs[SIGMA_B][type], c_b = coeffs[COH_B][type], tphi = tan_phi[type];
     double fn = 0.0, fs = 0.0, mom = 0.0;
+
+    // Fast path for a joint whose segments are all still bonded (most of them, most of the
+    // time): the segments' normal stresses are linear in xi and their shear stresses equal (each
+    // got the same increments since the joint was made), so the sums have closed forms
+    // (sum xi_e = 0, sum xi_e^2 = w^2 N (N^2 - 1) / 12), and the segment under the most tension
+    // is the one nearest to breaking in either mode (Eq. 3.8: tension lowers the shear
+    // strength). Any break falls through to the segment-by-segment law below.
+    bool all_bonded = s[KIND] == BONDED;
+    for (int e = 0; all_bonded && e < nseg; e++) all_bonded = bonded[e] != 0.0;
+    if (all_bonded) {
+      const double t = tau[0] + dtau;
+      const double sig_max = kn * (gc + std::fabs(s[THETA]) * (R - 0.5 * w));
+      if (sig_max < sigma_b && std::fabs(t) < c_b - sig_max * tphi) {
+        for (int e = 0; e < nseg; e++) tau[e] = t;
+        fn = kn * gc * 2.0 * R;
+        fs = t * 2.0 * R;
+        mom = -kn * s[THETA] * w * w * w * xi2_sum;
+        goto apply;
+      }
+    }
     for (int e = 0; e < nseg; e++) {
       const double xi = -R + (e + 0.5) * w;
       const double g = gc - s[THETA] * xi;
@@ -213,6 +241,7 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
       mom += sig * w * xi;
     }
 
+  apply:
     const double fbx = -fn * nx + fs * tx, fby = -fn * ny + fs * ty;
     if (newton_bond || b < nlocal) {
       f[b][0] += fbx;
