@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dempipe.analysis.breaks import BondStrength, break_counts, break_ratios, find_breaks, rotation_angles
+from dempipe.analysis.breaks import BondStrength, break_counts, break_ratios, find_breaks, plugin_break_counts, rotation_angles
 from dempipe.io.dump import read_dump
 
 S = BondStrength(normal_force=1000.0, shear_force=2000.0, bending_torque=1.0, bending_stiffness=100.0)
@@ -67,3 +67,24 @@ def test_dump_reader(tmp_path):
     (s0, a), (s1, b) = read_dump(f)
     assert (s0, s1) == (0, 10) and list(a.columns) == ["id1", "id2", "fx"]
     assert a["fx"].tolist() == [0.5, -1.0] and len(b) == 0
+
+
+def plugin_record(modes, extra):
+    df = pd.DataFrame({"time_s": np.arange(len(modes), dtype=float), "mode": modes})
+    df.attrs["extra"] = extra
+    return df
+
+
+def test_plugin_counts_flat_joint_segments_and_deleted_joints():
+    # a flat joint's segments break one by one; only deleted joints leave the bond count
+    rec = plugin_record(["tension", "tension", "shear", "tension", "deleted"], "segment")
+    got = plugin_break_counts(rec, bonds_broken=1)
+    assert (got["cracks_tensile"], got["cracks_shear"], got["joints_deleted"]) == (3, 1, 1)
+    assert got["bonds_broken_unrecorded"] == 0 and got["break_modes"] == "flat-joint segments"
+
+
+def test_plugin_counts_parallel_bonds_one_break_each():
+    rec = plugin_record(["tension", "shear", "shear"], "sigma_n_Pa")
+    got = plugin_break_counts(rec, bonds_broken=4)  # one broke after the record was written
+    assert (got["cracks_tensile"], got["cracks_shear"], got["joints_deleted"]) == (1, 2, 0)
+    assert got["bonds_broken_unrecorded"] == 1 and got["break_modes"] == "parallel bonds"

@@ -1,0 +1,66 @@
+"""The lab scenes on a flat-joint rock (the shipped `medium-fj` structure on a small specimen): the
+installation gap adds bonds between disks that do not touch, the UCS deck records every segment
+break through the plugin, and disks thrown out at failure are counted, not lost."""
+
+import tomllib
+
+import pytest
+import tomli_w
+
+from dempipe.components.material import builtin_materials, load_material
+from dempipe.runs import execute, resolve
+from dempipe.scenes import RunOptions
+
+pytestmark = pytest.mark.engine
+
+SMALL_LAB = ["material=medium-fj", "rock.width=0.005", "rock.height=0.01", "loading.platen_speed=0.1",
+             "loading.sample_strain=1e-5"]
+
+
+def test_ucs_deck_declares_the_bond_style_again_with_a_record():
+    deck = resolve("ucs", SMALL_LAB).prepared.decks["in.lammps"]
+    lines = deck.splitlines()
+    restart = lines.index("read_restart    specimen.restart")
+    style = [i for i, line in enumerate(lines) if line.startswith("bond_style      dem/flatjoint")]
+    assert len(style) == 1 and style[0] > restart
+    assert lines[style[0]].endswith("segments 4 record plugin_breaks.txt")
+    assert lines[style[0] + 1].startswith("bond_coeff      1 ")
+    assert "fix             integrate all nve/sphere disc" in lines
+
+
+def test_installation_gap_raises_the_bond_coordination(tmp_path, cache_dir):
+    opts = RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)
+    gap = load_material("medium-fj").bond.installation_gap_ratio
+    assert gap > 0
+    data = tomllib.loads(builtin_materials()["medium-fj"].read_text())
+    data["name"], data["bond"]["installation_gap_ratio"] = "medium-fj-touching", 0.0
+    (tmp_path / "touching.toml").write_text(tomli_w.dumps(data))
+    with_gap = execute("specimen", SMALL_LAB[:3], opts).metrics
+    touching = execute("specimen", [f'material="{tmp_path / "touching.toml"}"', *SMALL_LAB[1:3]], opts).metrics
+    assert with_gap["bonds_installed"] > 1.08 * touching["bonds_installed"]
+
+
+def test_ucs_counts_segment_cracks_from_the_plugin_record(tmp_path, cache_dir):
+    run = execute("ucs", SMALL_LAB, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
+    m = run.metrics
+    assert m["break_modes"] == "flat-joint segments"
+    # compression fails these specimens by tensile segment cracks; joints stay until moved apart
+    assert m["cracks_tensile"] > 100 and m["cracks_tensile"] > 10 * m["cracks_shear"]
+    # bonds lost are the joints deleted, and those of any disk thrown out of the box
+    assert m["bonds_broken_unrecorded"] >= 0
+    if m["disks_escaped"] == 0:
+        assert m["bonds_broken_unrecorded"] == 0
+    assert (run.path / "plugin_breaks.txt").exists()
+
+
+def test_cutting_runs_on_a_flat_joint_rock(tmp_path, cache_dir):
+    from tests.conftest import ROCK
+    from tests.scenes.test_cutting import SMALL_CUT
+
+    # depth control: the flat-joint medium (UCS 49 MPa, three times the test rock's) throws the
+    # small cut's 40 kN/m cutter off at entry, README "Flat-joint rocks"
+    cut = [o for o in SMALL_CUT if o != ROCK] + ["material=medium-fj", "cutter.control=depth", "cutter.depth=4e-4"]
+    m = execute("cutting-demo", cut, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)).metrics
+    assert m["mean_doc_m"] == pytest.approx(4e-4, rel=0.05)  # measured from the rough surface
+    assert m["bonds_lost"] > 50 and m["removed_area_m2"] > 0
+    assert m["mse_x_Pa"] > 0 and m["mean_fx_N_per_m"] < 0  # the rock resists the cutter's advance
