@@ -343,6 +343,28 @@ def particles(x, y, radius, out, *, types=None, bonds: Optional[np.ndarray] = No
     return _save(fig, out)
 
 
+def crack_map(x, y, modes, out, *, box: Optional[tuple[float, float, float, float]] = None,
+              title: str = "Micro-cracks") -> Path:
+    """Micro-cracks where they formed (m, drawn in mm): tension red, shear blue, as the seed's
+    Figs 6.2, 6.11 and 6.12 draw them; ``modes`` 'tension' / 'shear' (others are left out);
+    ``box`` = (x0, y0, x1, y1) of the specimen, outlined."""
+    x, y = _arrays(x, y)
+    modes = np.asarray(modes)
+    fig, ax = plt.subplots(figsize=(4.5, 7))
+    for mode, color in (("tension", "C3"), ("shear", "C0")):
+        k = modes == mode
+        ax.plot(x[k] * MM, y[k] * MM, ".", ms=2.5, color=color, label=f"{mode} ({int(k.sum())})")
+    if box is not None:
+        x0, y0, x1, y1 = (v * MM for v in box)
+        ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], "k-", lw=0.8)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.legend(fontsize=8, loc="upper right")
+    ax.set_title(title)
+    return _save(fig, out)
+
+
 def speed_against_error(values, metric, run_time_s, rel_error, out, *, field_label: str, metric_label: str,
                         time_label: str = "run time (s)", reference_value=None,
                         title: Optional[str] = None) -> Path:

@@ -60,6 +60,17 @@ def peak_strength(axial_stress) -> float:
     return float(np.nanmax(sig))
 
 
+def post_peak_strain(axial_strain, axial_stress, fraction: float = 0.8) -> float:
+    """Axial strain from the peak to where the stress first falls below `fraction` x peak: how
+    gradually a specimen fails (the seed's Weak2 holds its load longer than Weak1, 6.4.4; a
+    brittle specimen drops at once). NaN if the stress never falls that far."""
+    eps = np.asarray(axial_strain, dtype=float)
+    sig = np.asarray(axial_stress, dtype=float)
+    ipk = int(np.nanargmax(sig))
+    below = np.nonzero(sig[ipk:] < fraction * sig[ipk])[0]
+    return float(eps[ipk + below[0]] - eps[ipk]) if below.size else float("nan")
+
+
 def moduli_at_half_peak(
     axial_strain,
     axial_stress,

@@ -129,8 +129,17 @@ class UcsScene(OnSpecimen):
         return compression_metrics(run_dir, prepared.extra["context"])
 
     def figures(self, run_dir: Path, sc, material, prepared: Prepared, metrics: dict, out_dir: Path) -> list[Path]:
-        series = read_fix_print(run_dir / prepared.extra["context"]["series_file"])
-        return [stress_strain_figure(series, out_dir / "stress_strain.png", "UCS test: stress-strain (Appendix A)")]
+        ctx = prepared.extra["context"]
+        series = read_fix_print(run_dir / ctx["series_file"])
+        out = [stress_strain_figure(series, out_dir / "stress_strain.png", "UCS test: stress-strain (Appendix A)")]
+        if ctx["breaks"] and ctx["breaks"]["plugin"]:
+            from .. import plots
+
+            record = read_bond_breaks(run_dir / ctx["breaks"]["record_file"])
+            out.append(plots.crack_map(record["x_m"], record["y_m"], record["mode"], out_dir / "cracks.png",
+                                       box=(0.0, 0.0, sc.rock.width, sc.rock.height),
+                                       title=f"UCS test: micro-cracks ({material.name})"))
+        return out
 
 
 def stress_strain_figure(series: pd.DataFrame, out: Path, title: str) -> Path:
@@ -191,7 +200,7 @@ def ucs_metrics(series: pd.DataFrame) -> dict:
     half = lab.moduli_at_half_peak(eps, sig, lat)
     fit = lab.moduli_linear_fit(eps, sig, lat)
     return {
-        "ucs": lab.peak_strength(sig),
+        "ucs": lab.peak_strength(sig), "post_peak_strain": lab.post_peak_strain(eps, sig),
         "young_half_peak": half.E_Pa, "poisson_half_peak": half.nu,
         "young_fit": fit.E_Pa, "poisson_fit": fit.nu,
         "fit_strain_start": fit.strain_start, "fit_strain_end": fit.strain_end, "fit_r2": fit.r2,

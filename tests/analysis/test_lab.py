@@ -129,3 +129,14 @@ def test_fit_lines_carry_their_intercept():
     assert half.intercept_Pa + half.E_Pa * eps[0] == pytest.approx(sig[0], abs=1e-6)
     sig_b = half.intercept_Pa + half.E_Pa * half.strain_end
     assert sig_b == pytest.approx(0.5 * sig.max(), rel=1e-9)
+
+
+def test_post_peak_strain_measures_how_gradually_the_load_drops():
+    from dempipe.analysis.lab import post_peak_strain
+
+    eps = np.linspace(0, 0.004, 401)
+    brittle = np.where(eps <= 0.002, eps / 0.002, 0.1)  # drops to a tenth at once
+    ductile = np.where(eps <= 0.002, eps / 0.002, 1.0 - 200.0 * (eps - 0.002))  # 0.8 x peak at +0.001
+    assert post_peak_strain(eps, brittle) == pytest.approx(1e-5, abs=1e-9)
+    assert post_peak_strain(eps, ductile) == pytest.approx(0.001, abs=2e-5)
+    assert np.isnan(post_peak_strain(eps, np.minimum(eps / 0.002, 1.0)))  # never drops

@@ -9,7 +9,7 @@ from dempipe.runs import execute
 from dempipe.scenes import RunOptions
 
 
-@pytest.mark.parametrize("name", ["weak", "medium", "strong", "carthage"])
+@pytest.mark.parametrize("name", ["weak", "medium", "strong", "carthage", "medium-fj"])
 def test_builtin_materials_are_calibrated(name):
     assert load_material(name).calibrated, f"{name}: run `dempipe calibrate {name}` and ship the result"
 
@@ -24,3 +24,15 @@ def test_medium_retested_from_its_file_meets_ucs_e_nu(tmp_path, cache_dir):
     assert got["ucs"] == pytest.approx(m.targets.ucs, rel=0.10)
     assert got["young_fit"] == pytest.approx(m.targets.young, rel=0.10)
     assert got["poisson_fit"] == pytest.approx(m.targets.poisson, rel=0.10)
+
+
+@pytest.mark.engine
+def test_flat_joint_medium_retested_meets_ucs_and_t_one_tenth_of_it(tmp_path, cache_dir):
+    """The flat joint's point: T = UCS / 10 (the parallel bond stops at T/UCS 0.34)."""
+    m = load_material("medium-fj")
+    opts = RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)
+    ucs = execute("ucs", ["material=medium-fj"], opts).metrics["ucs"]
+    tensile = execute("tension", ["material=medium-fj"], opts).metrics["tensile_strength"]
+    assert ucs == pytest.approx(m.targets.ucs, rel=0.10)
+    assert tensile == pytest.approx(m.targets.tensile, rel=0.10)
+    assert tensile / ucs == pytest.approx(0.1, rel=0.15)

@@ -8,6 +8,7 @@ import pytest
 import tomli_w
 
 from dempipe.components.material import builtin_materials, load_material
+from dempipe.postprocess import analyze_run
 from dempipe.runs import execute, resolve
 from dempipe.scenes import RunOptions
 
@@ -51,6 +52,10 @@ def test_ucs_counts_segment_cracks_from_the_plugin_record(tmp_path, cache_dir):
     if m["disks_escaped"] == 0:
         assert m["bonds_broken_unrecorded"] == 0
     assert (run.path / "plugin_breaks.txt").exists()
+    assert m["post_peak_strain"] > 0
+    # `dempipe analyze` draws the cracks where they formed (the seed's Figs 6.11-6.12)
+    figures = [p.name for p in analyze_run(run.path).figures]
+    assert "cracks.png" in figures and "stress_strain.png" in figures
 
 
 def test_cutting_runs_on_a_flat_joint_rock(tmp_path, cache_dir):

@@ -137,8 +137,9 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
     const int type = bondlist[n][2];
     if (type <= 0) continue;
     const int i1 = bondlist[n][0], i2 = bondlist[n][1];
-    const int a = tag[i1] < tag[i2] ? i1 : i2;
-    const int b = a == i1 ? i2 : i1;
+    const bool flip = state->flipped(n);
+    const int a = flip ? i2 : i1;
+    const int b = flip ? i1 : i2;
     double *s = sv + static_cast<size_t>(n) * ns;
     double *tau = s + SEG;
     double *bonded = s + SEG + nseg;

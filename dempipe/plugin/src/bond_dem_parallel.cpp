@@ -86,8 +86,9 @@ void BondDemParallel::compute(int eflag, int vflag)
     if (type <= 0) continue;
     const int i1 = bondlist[n][0], i2 = bondlist[n][1];    // i1 is always local
     // compute in atom-ID order: ranks holding either copy then get identical numbers
-    const int a = tag[i1] < tag[i2] ? i1 : i2;
-    const int b = a == i1 ? i2 : i1;
+    const bool flip = state->flipped(n);
+    const int a = flip ? i2 : i1;
+    const int b = flip ? i1 : i2;
     double *s = sv + n * NSTATE;
     const bool fresh = state->fresh(n);
 

@@ -270,6 +270,8 @@ void FixDemBondState::gather(int **bondlist, int nbondlist)
   const tagint *tag = atom->tag;
   const bool both = !force->newton_bond;    // newton_bond off: each bond is on both atoms
   entries.resize(nbondlist);
+  fresh_flags.assign(nbondlist, 0);
+  flip_flags.assign(nbondlist, 0);
   bvalues.assign(static_cast<size_t>(nbondlist) * nvalues, 0.0);
   for (int n = 0; n < nbondlist; n++) {
     Entry &e = entries[n];
@@ -280,11 +282,13 @@ void FixDemBondState::gather(int **bondlist, int nbondlist)
     e.alive = bondlist[n][2] > 0;
     e.k1 = e.k2 = -1;
     e.fresh = false;
+    flip_flags[n] = e.t2 < e.t1;
     if (!e.alive) continue;
     e.k1 = slot_of(e.i1, e.t2);
     if (e.k1 < 0) {
       e.k1 = create(e.i1, e.t2);
       e.fresh = true;
+      fresh_flags[n] = 1;
     } else {
       std::memcpy(&bvalues[static_cast<size_t>(n) * nvalues], values(e.i1, e.k1), sizeof(double) * nvalues);
     }

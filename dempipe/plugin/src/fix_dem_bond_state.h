@@ -45,8 +45,15 @@ class FixDemBondState : public Fix {
   // that moves data (exchange, sort, deletion) or writes it, and before single() reads it. Returns nvalues doubles per
   // entry; fresh(n) says entry n's bond had no state yet (the bond style initialises it).
   double *bond_values(int **bondlist, int nbondlist);
-  bool fresh(int n) const { return entries[n].fresh; }
-  void set_initialised(int n) { entries[n].fresh = false; }
+  // kept in compact arrays beside the entries: the bond loop reads them for every bond
+  bool fresh(int n) const { return fresh_flags[n] != 0; }
+  // entry n's second atom has the lower ID (the styles compute in atom-ID order)
+  bool flipped(int n) const { return flip_flags[n] != 0; }
+  void set_initialised(int n)
+  {
+    entries[n].fresh = false;
+    fresh_flags[n] = 0;
+  }
   // entry n's bond broke: forget it in the list and on the local atoms
   void forget(int n);
   // scatter now if the list holds newer values than the atoms
@@ -80,6 +87,7 @@ class FixDemBondState : public Fix {
     bool alive, fresh;
   };
   std::vector<Entry> entries;
+  std::vector<unsigned char> fresh_flags, flip_flags;
   std::vector<double> bvalues;
   bool dirty;          // bvalues newer than the atoms' slots
   bool list_valid;     // entries' atom indices still those of the atoms
