@@ -9,7 +9,7 @@ from dempipe.runs import execute
 from dempipe.scenes import RunOptions
 
 
-@pytest.mark.parametrize("name", ["weak", "medium", "strong", "carthage", "medium-fj", "weak2-fj", "strong-fj"])
+@pytest.mark.parametrize("name", ["weak", "medium", "strong", "carthage", "medium-fj", "weak1-fj", "weak2-fj", "strong-fj"])
 def test_builtin_materials_are_calibrated(name):
     assert load_material(name).calibrated, f"{name}: run `dempipe calibrate {name}` and ship the result"
 
