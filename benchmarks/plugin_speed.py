@@ -71,7 +71,7 @@ def write_lattice(path: Path, pos, bonds, vel, density: float) -> None:
     rho3 = density * math.pi * RADIUS**2 / (4 / 3 * math.pi * RADIUS**3)  # bpm/sphere stores a 3D density
     with open(path, "w") as fh:
         fh.write(f"lattice for benchmarks/plugin_speed.py\n\n{len(pos)} atoms\n1 atom types\n{len(bonds)} bonds\n1 bond types\n")
-        fh.write(f"12 extra bond per atom\n60 extra special per atom\n\n")
+        fh.write("12 extra bond per atom\n60 extra special per atom\n\n")
         fh.write(f"{lo[0]:.17g} {hi[0]:.17g} xlo xhi\n{lo[1]:.17g} {hi[1]:.17g} ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # bpm/sphere\n\n")
         # a hair under touching: no contact force at the start
         for k, (x, y) in enumerate(pos, 1):

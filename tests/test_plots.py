@@ -1,7 +1,6 @@
 """Every figure of dempipe.plots drawn from real data: small real runs (session fixtures in
 tests/conftest.py) and the seed's Table 4-1; each must write a PNG that is not blank."""
 
-import json
 from pathlib import Path
 
 import numpy as np

@@ -7,7 +7,7 @@ import pytest
 import tomli_w
 
 from dempipe.components.bonds import BOND_MODELS, BondGeometry
-from dempipe.components.material import builtin_materials, load_material
+from dempipe.components.material import load_material
 from dempipe.errors import InputError
 from dempipe.runs import resolve
 from tests.conftest import SMALL, TEST_ROCK

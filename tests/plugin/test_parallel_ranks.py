@@ -10,7 +10,6 @@ import pytest
 import tomli_w
 
 from dempipe import engine
-from dempipe.components.material import builtin_materials
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
 from tests.conftest import TEST_ROCK

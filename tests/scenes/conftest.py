@@ -5,7 +5,6 @@ from pathlib import Path
 import pytest
 import tomli_w
 
-from dempipe.components.material import builtin_materials
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
 

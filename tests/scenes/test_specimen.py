@@ -1,6 +1,5 @@
 """The specimen scene on the real engine (small: 20 mm x 10 mm, 0.5 mm disks, ~470 disks)."""
 
-import json
 import time
 
 import numpy as np
