@@ -147,6 +147,7 @@ def test_the_best_complete_retest_is_kept(tmp_path):
     (["medium", "--budget", "0"], "budget"),
     (["medium", "--step", "dance"], "steps"),
     (["no-such-rock"], "material"),
+    (["medium-fj", "--flat-joint-fraction", "voids"], "flat_joint_fraction"),
 ])
 def test_calibrate_cli_refuses_bad_input_and_writes_nothing(tmp_path, args, field):
     from tests.test_cli import dempipe
@@ -155,3 +156,14 @@ def test_calibrate_cli_refuses_bad_input_and_writes_nothing(tmp_path, args, fiel
     res = dempipe("calibrate", *args, "--runs-dir", str(runs))
     assert res.returncode == 2 and field in res.stderr
     assert not runs.exists()
+
+
+def test_flat_joint_knobs_are_the_joints_friction_and_fractions():
+    base = load_material("weak2-fj")
+    micro = Micro.of(base)
+    assert micro.friction == base.bond.joint_friction and micro.bonded_fraction == base.bond.bonded_fraction
+    moved = apply(base, Micro(**dict(micro.__dict__, friction=0.9, bonded_fraction=0.6, gapped_fraction=0.1)))
+    assert (moved.bond.joint_friction, moved.bond.bonded_fraction, moved.bond.gapped_fraction) == (0.9, 0.6, 0.1)
+    assert moved.contact.friction == base.contact.friction  # the contacts' friction is not the knob
+    rock = apply(load_material("medium"), Micro(**dict(Micro.of(load_material("medium")).__dict__, friction=0.9)))
+    assert rock.contact.friction == 0.9 and rock.bond.bonded_fraction == 1.0

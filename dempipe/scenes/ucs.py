@@ -199,11 +199,13 @@ def ucs_metrics(series: pd.DataFrame) -> dict:
     lat = series["lateral_strain"].to_numpy()
     half = lab.moduli_at_half_peak(eps, sig, lat)
     fit = lab.moduli_linear_fit(eps, sig, lat)
-    post_peak = lab.post_peak_strain(eps, sig)
-    # absent where the stress never fell to 0.8 x peak (a strong-bond test stopped at its strain limit)
-    return ({"post_peak_strain": post_peak} if math.isfinite(post_peak) else {}) | {
+    metrics = {
         "ucs": lab.peak_strength(sig),
         "young_half_peak": half.E_Pa, "poisson_half_peak": half.nu,
         "young_fit": fit.E_Pa, "poisson_fit": fit.nu,
         "fit_strain_start": fit.strain_start, "fit_strain_end": fit.strain_end, "fit_r2": fit.r2,
     }
+    post_peak = lab.post_peak_strain(eps, sig)
+    if math.isfinite(post_peak):  # absent where the stress never fell to 0.8 x peak (a strong-bond test)
+        metrics["post_peak_strain"] = post_peak
+    return metrics

@@ -199,6 +199,7 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
     // strength). Any break falls through to the segment-by-segment law below.
     bool all_bonded = s[KIND] == BONDED;
     for (int e = 0; all_bonded && e < nseg; e++) all_bonded = bonded[e] != 0.0;
+    bool summed = false;
     if (all_bonded) {
       const double t = tau[0] + dtau;
       const double sig_max = kn * (gc + std::fabs(s[THETA]) * (R - 0.5 * w));
@@ -207,42 +208,43 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
         fn = kn * gc * 2.0 * R;
         fs = t * 2.0 * R;
         mom = -kn * s[THETA] * w * w * w * xi2_sum;
-        goto apply;
+        summed = true;
       }
     }
-    for (int e = 0; e < nseg; e++) {
-      const double xi = -R + (e + 0.5) * w;
-      const double g = gc - s[THETA] * xi;
-      const double closed = g < 0.0 ? kn * g : 0.0;    // unbonded: compression only
-      double sig = bonded[e] != 0.0 ? kn * g : closed;
-      int mode = 0;
-      if (bonded[e] != 0.0 && sig >= sigma_b) {    // step 1: tension break
-        bonded[e] = 0.0;
-        mode = 1;
-        sig = closed;
-      }
-      double t = tau[e] + dtau;    // step 2: trial shear stress
-      double recorded = t;         // a shear break records the stress that broke it
-      if (bonded[e] != 0.0) {
-        if (std::fabs(t) >= c_b - sig * tphi) {    // Eq. 3.8: shear break
+    if (!summed) {
+      for (int e = 0; e < nseg; e++) {
+        const double xi = -R + (e + 0.5) * w;
+        const double g = gc - s[THETA] * xi;
+        const double closed = g < 0.0 ? kn * g : 0.0;    // unbonded: compression only
+        double sig = bonded[e] != 0.0 ? kn * g : closed;
+        int mode = 0;
+        if (bonded[e] != 0.0 && sig >= sigma_b) {    // step 1: tension break
           bonded[e] = 0.0;
-          mode = 2;
-          t = 0.0;
+          mode = 1;
+          sig = closed;
         }
-      } else {
-        const double limit = sig < 0.0 ? -mu * sig : 0.0;    // Eq. 3.7: slip
-        if (std::fabs(t) > limit) t = std::copysign(limit, t);
+        double t = tau[e] + dtau;    // step 2: trial shear stress
+        double recorded = t;         // a shear break records the stress that broke it
+        if (bonded[e] != 0.0) {
+          if (std::fabs(t) >= c_b - sig * tphi) {    // Eq. 3.8: shear break
+            bonded[e] = 0.0;
+            mode = 2;
+            t = 0.0;
+          }
+        } else {
+          const double limit = sig < 0.0 ? -mu * sig : 0.0;    // Eq. 3.7: slip
+          if (std::fabs(t) > limit) t = std::copysign(limit, t);
+        }
+        tau[e] = t;
+        if (mode && a < nlocal)
+          state->record_break(now(), x[a][0] + la * nx + xi * tx, x[a][1] + la * ny + xi * ty, mode,
+                              tag[a], tag[b], sig, recorded, e);
+        fn += sig * w;    // step 3
+        fs += t * w;
+        mom += sig * w * xi;
       }
-      tau[e] = t;
-      if (mode && a < nlocal)
-        state->record_break(now(), x[a][0] + la * nx + xi * tx, x[a][1] + la * ny + xi * ty, mode,
-                            tag[a], tag[b], sig, recorded, e);
-      fn += sig * w;    // step 3
-      fs += t * w;
-      mom += sig * w * xi;
     }
 
-  apply:
     const double fbx = -fn * nx + fs * tx, fby = -fn * ny + fs * ty;
     if (newton_bond || b < nlocal) {
       f[b][0] += fbx;

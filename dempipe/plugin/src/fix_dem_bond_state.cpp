@@ -281,13 +281,11 @@ void FixDemBondState::gather(int **bondlist, int nbondlist)
     e.t2 = tag[e.i2];
     e.alive = bondlist[n][2] > 0;
     e.k1 = e.k2 = -1;
-    e.fresh = false;
     flip_flags[n] = e.t2 < e.t1;
     if (!e.alive) continue;
     e.k1 = slot_of(e.i1, e.t2);
     if (e.k1 < 0) {
       e.k1 = create(e.i1, e.t2);
-      e.fresh = true;
       fresh_flags[n] = 1;
     } else {
       std::memcpy(&bvalues[static_cast<size_t>(n) * nvalues], values(e.i1, e.k1), sizeof(double) * nvalues);
@@ -310,7 +308,7 @@ void FixDemBondState::scatter()
   const int n = static_cast<int>(entries.size());
   for (int k = 0; k < n; k++) {
     const Entry &e = entries[k];
-    if (!e.alive || e.fresh) continue;
+    if (!e.alive || fresh_flags[k]) continue;
     if (tag[e.i1] != e.t1 || (e.k2 >= 0 && tag[e.i2] != e.t2))
       error->one(FLERR, "fix dem/bond/state: bond list out of step with the atoms (bond {}-{})", e.t1, e.t2);
     const double *v = &bvalues[static_cast<size_t>(k) * nvalues];

@@ -49,11 +49,7 @@ class FixDemBondState : public Fix {
   bool fresh(int n) const { return fresh_flags[n] != 0; }
   // entry n's second atom has the lower ID (the styles compute in atom-ID order)
   bool flipped(int n) const { return flip_flags[n] != 0; }
-  void set_initialised(int n)
-  {
-    entries[n].fresh = false;
-    fresh_flags[n] = 0;
-  }
+  void set_initialised(int n) { fresh_flags[n] = 0; }
   // entry n's bond broke: forget it in the list and on the local atoms
   void forget(int n);
   // scatter now if the list holds newer values than the atoms
@@ -84,7 +80,7 @@ class FixDemBondState : public Fix {
   struct Entry {
     int i1, i2, k1, k2;
     tagint t1, t2;
-    bool alive, fresh;
+    bool alive;
   };
   std::vector<Entry> entries;
   std::vector<unsigned char> fresh_flags, flip_flags;
