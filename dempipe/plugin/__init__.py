@@ -28,7 +28,8 @@ from typing import Optional
 from ..errors import InputError
 
 PLUGIN_NAME = "dempipe_plugin.so"
-CXXFLAGS = ("-std=c++17", "-O2", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG")
+# -fno-math-errno: sqrt needs no errno check (the bond loops never read errno), so it vectorises
+CXXFLAGS = ("-std=c++17", "-O2", "-fno-math-errno", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG")
 
 # A path that goes into a deck: LAMMPS would read '$' as a variable, '#' as a comment, a quote or
 # a space as a word break, so only these characters are allowed.

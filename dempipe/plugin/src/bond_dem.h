@@ -6,12 +6,49 @@
 
 #include "bond.h"
 
+#include <cmath>
+
 #include <string>
 #include <vector>
 
 namespace LAMMPS_NS {
 
 class FixDemBondState;
+
+// The bond loop's geometry a chunk of bonds at a time: the atoms in atom-ID order (a the lower
+// ID), their separation and its length and inverse. The square roots and divisions of a chunk
+// run in one loop of their own, which the compiler vectorises and the CPU overlaps; inside the
+// force loop each bond waited for its own (about a quarter of that loop's time).
+struct BondChunk {
+  static constexpr int kSize = 64;
+  int first, count;
+  int a[kSize], b[kSize];
+  double dx[kSize], dy[kSize], L[kSize], inv_L[kSize];
+
+  // bonds first .. first + count - 1 of the list; x is the atoms' contiguous coordinates
+  void fill(int **bondlist, const unsigned char *flip, const double *x, int first_, int nbondlist)
+  {
+    first = first_;
+    count = nbondlist - first < kSize ? nbondlist - first : kSize;
+    for (int k = 0; k < count; k++) {
+      const int *bond = bondlist[first + k];
+      const int i1 = bond[0], i2 = bond[1];
+      a[k] = flip[first + k] ? i2 : i1;
+      b[k] = flip[first + k] ? i1 : i2;
+      dx[k] = x[3 * b[k]] - x[3 * a[k]];
+      dy[k] = x[3 * b[k] + 1] - x[3 * a[k] + 1];
+    }
+    for (int k = count; k < kSize; k++) dx[k] = dy[k] = 1.0;
+    // all kSize entries: a loop of fixed length, which -O2 vectorises
+    for (int k = 0; k < kSize; k++) {
+      // never zero, so the division is safe (1e-300 is far below the last digit of any real
+      // bond's r^2: it changes nothing there; a broken entry's length is not used)
+      const double r2 = dx[k] * dx[k] + dy[k] * dy[k] + 1e-300;
+      L[k] = std::sqrt(r2);
+      inv_L[k] = 1.0 / L[k];
+    }
+  }
+};
 
 class BondDem : public Bond {
  public:

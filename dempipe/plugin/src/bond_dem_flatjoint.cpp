@@ -92,8 +92,11 @@ void BondDemFlatJoint::check_coeffs(const double *v)
 void BondDemFlatJoint::init_style()
 {
   BondDem::init_style();
-  tan_phi.assign(atom->nbondtypes + 1, 0.0);
-  for (int t = 1; t <= atom->nbondtypes; t++) tan_phi[t] = std::tan(coeffs[PHI_BOND][t] * M_PI / 180.0);
+  type_coeffs.assign(atom->nbondtypes + 1, TypeCoeffs{});
+  for (int t = 1; t <= atom->nbondtypes; t++)
+    type_coeffs[t] = {coeffs[KN][t],      coeffs[KS][t],    coeffs[LAMBDA][t],
+                      coeffs[MU][t],      coeffs[GAP][t],   coeffs[SIGMA_B][t],
+                      coeffs[COH_B][t],   std::tan(coeffs[PHI_BOND][t] * M_PI / 180.0)};
 }
 
 int BondDemFlatJoint::draw_kind(tagint a, tagint b, int type) const
@@ -114,149 +117,166 @@ int BondDemFlatJoint::draw_kind(tagint a, tagint b, int type) const
 void BondDemFlatJoint::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  if (atom->nmax == 0) return;    // no per-atom arrays yet
 
-  double **x = atom->x, **v = atom->v, **omega = atom->omega;
-  double **f = atom->f, **torque = atom->torque;
-  double *radius = atom->radius;
-  tagint *tag = atom->tag;
+  // everything the loop reads goes into locals: the calls in its rare branches (a break, a
+  // record) would otherwise make the compiler reload members through `this` for every bond
+  // per-atom 3-vectors through their contiguous blocks (as LAMMPS's OPENMP styles read them):
+  // one load per value instead of a row pointer and then the value
+  double *const x = atom->x[0], *const v = atom->v[0], *const omega = atom->omega[0];
+  double *const f = atom->f[0], *const torque = atom->torque[0];
+  const double *radius = atom->radius;
+  const tagint *tag = atom->tag;
   int **bondlist = neighbor->bondlist;
   const int nbondlist = neighbor->nbondlist;
   const int nlocal = atom->nlocal;
   const int newton_bond = force->newton_bond;
   // the forces a run's setup recomputes at unchanged positions must not increment the state
   const double inc = update->setupflag ? 0.0 : update->dt;
+  const int nseg_ = nseg;
   const int ns = nstate();
+  const TypeCoeffs *tcs = type_coeffs.data();
   // divisions are the slow part of this loop: the per-joint constants of N once
-  const double inv_nseg = 1.0 / nseg;
-  const double xi2_sum = nseg * (nseg * nseg - 1) / 12.0;    // sum of (xi_e / w)^2
+  const double inv_nseg = 1.0 / nseg_;
+  const double xi2_sum = nseg_ * (nseg_ * nseg_ - 1) / 12.0;    // sum of (xi_e / w)^2
   int ndeleted = 0;
   double r0max = r0_max;
 
   double *sv = state->bond_values(bondlist, nbondlist);
-  for (int n = 0; n < nbondlist; n++) {
-    const int type = bondlist[n][2];
-    if (type <= 0) continue;
-    const int i1 = bondlist[n][0], i2 = bondlist[n][1];
-    const bool flip = state->flipped(n);
-    const int a = flip ? i2 : i1;
-    const int b = flip ? i1 : i2;
-    double *s = sv + static_cast<size_t>(n) * ns;
-    double *tau = s + SEG;
-    double *bonded = s + SEG + nseg;
-
-    const double dx = x[b][0] - x[a][0], dy = x[b][1] - x[a][1];
-    const double L = std::sqrt(dx * dx + dy * dy);
-    if (state->fresh(n)) {
-      std::memset(s, 0, sizeof(double) * ns);
-      s[L0] = L;    // the facets meet (or, gapped, stand g apart) as the joint is found
-      const int kind = draw_kind(tag[a], tag[b], type);
-      s[KIND] = kind;
-      for (int e = 0; e < nseg; e++) bonded[e] = kind == BONDED ? 1.0 : 0.0;
-      state->set_initialised(n);
-    }
-    if (s[L0] > r0max) r0max = s[L0];
-    const double inv_L = 1.0 / L;
-    const double nx = dx * inv_L, ny = dy * inv_L;
-    const double tx = -ny, ty = nx;
-    const double ra = radius[a], rb = radius[b];
-    const double la = ra + 0.5 * (L - ra - rb), lb = L - la;
-    const double R = coeffs[LAMBDA][type] * (ra < rb ? ra : rb);
-    const double w = 2.0 * R * inv_nseg;    // segment length; area w x 1 m
-
-    const double dvx = v[b][0] - v[a][0], dvy = v[b][1] - v[a][1];
-    const double vs = dvx * tx + dvy * ty - omega[a][2] * la - omega[b][2] * lb;
-    s[THETA] += (omega[b][2] - omega[a][2]) * inc;
-    s[US] += vs * inc;
-    const double dtau = -coeffs[KS][type] * vs * inc;
-    const double gc = (L - s[L0]) + (s[KIND] == GAPPED ? coeffs[GAP][type] : 0.0);
-
-    // deleted once the disks have moved apart by more than the joint's diameter: the facet ends'
-    // tangential displacement (slide plus the relative rotation's R |theta|: disks that roll on
-    // each other carry their facets apart too, and the small-rotation gap law above would
-    // otherwise push them apart with kn |theta| R) and the opening
-    const double open = gc > 0.0 ? gc : 0.0;
-    const double slide = std::fabs(s[US]) + std::fabs(s[THETA]) * R;
-    if (slide * slide + open * open > 4.0 * R * R) {
-      if (a < nlocal) {
-        state->record_break(now(), x[a][0] + la * nx, x[a][1] + la * ny, 3, tag[a], tag[b], 0.0, 0.0, -1.0);
-        ndeleted++;
+  unsigned char *fresh = state->fresh_data();
+  const unsigned char *flip = state->flip_data();
+  BondChunk chunk;
+  for (int first = 0; first < nbondlist; first += BondChunk::kSize) {
+    chunk.fill(bondlist, flip, x, first, nbondlist);
+    for (int k = 0; k < chunk.count; k++) {
+      const int n = first + k;
+      const int type = bondlist[n][2];
+      if (type <= 0) continue;
+      const int i1 = bondlist[n][0], i2 = bondlist[n][1];
+      const TypeCoeffs &c = tcs[type];
+      double *s = sv + static_cast<size_t>(n) * ns;
+      double *tau = s + SEG;
+      double *bonded = s + SEG + nseg_;
+      // in atom-ID order: ranks holding either copy then get identical numbers
+      const int a = chunk.a[k], b = chunk.b[k];
+      const double dx = chunk.dx[k], dy = chunk.dy[k];
+      const double L = chunk.L[k];
+      if (fresh[n]) {
+        for (int k = 0; k < ns; k++) s[k] = 0.0;
+        s[L0] = L;    // the facets meet (or, gapped, stand g apart) as the joint is found
+        const int kind = draw_kind(tag[a], tag[b], type);
+        s[KIND] = kind == BONDED ? INTACT : kind;
+        fresh[n] = 0;
       }
-      bondlist[n][2] = 0;
-      remove_bond(i1, i2);
-      state->forget(n);
-      continue;
-    }
+      if (s[L0] > r0max) r0max = s[L0];
+      const double inv_L = chunk.inv_L[k];
+      const double nx = dx * inv_L, ny = dy * inv_L;
+      const double tx = -ny, ty = nx;
+      const double ra = radius[a], rb = radius[b];
+      const double la = ra + 0.5 * (L - ra - rb), lb = L - la;
+      const double R = c.lambda * (ra < rb ? ra : rb);
+      const double w = 2.0 * R * inv_nseg;    // segment length; area w x 1 m
 
-    const double kn = coeffs[KN][type], mu = coeffs[MU][type];
-    const double sigma_b = coeffs[SIGMA_B][type], c_b = coeffs[COH_B][type], tphi = tan_phi[type];
-    double fn = 0.0, fs = 0.0, mom = 0.0;
+      const double dvx = v[3 * b + 0] - v[3 * a + 0], dvy = v[3 * b + 1] - v[3 * a + 1];
+      const double vs = dvx * tx + dvy * ty - omega[3 * a + 2] * la - omega[3 * b + 2] * lb;
+      const double theta = s[THETA] + (omega[3 * b + 2] - omega[3 * a + 2]) * inc;
+      const double us = s[US] + vs * inc;
+      s[THETA] = theta;
+      s[US] = us;
+      const double dtau = -c.ks * vs * inc;
+      const int kind = static_cast<int>(s[KIND]);
+      const double gc = (L - s[L0]) + (kind == GAPPED ? c.gap : 0.0);
 
-    // Fast path for a joint whose segments are all still bonded (most of them, most of the
-    // time): the segments' normal stresses are linear in xi and their shear stresses equal (each
-    // got the same increments since the joint was made), so the sums have closed forms
-    // (sum xi_e = 0, sum xi_e^2 = w^2 N (N^2 - 1) / 12), and the segment under the most tension
-    // is the one nearest to breaking in either mode (Eq. 3.8: tension lowers the shear
-    // strength). Any break falls through to the segment-by-segment law below.
-    bool all_bonded = s[KIND] == BONDED;
-    for (int e = 0; all_bonded && e < nseg; e++) all_bonded = bonded[e] != 0.0;
-    bool summed = false;
-    if (all_bonded) {
-      const double t = tau[0] + dtau;
-      const double sig_max = kn * (gc + std::fabs(s[THETA]) * (R - 0.5 * w));
-      if (sig_max < sigma_b && std::fabs(t) < c_b - sig_max * tphi) {
-        for (int e = 0; e < nseg; e++) tau[e] = t;
-        fn = kn * gc * 2.0 * R;
-        fs = t * 2.0 * R;
-        mom = -kn * s[THETA] * w * w * w * xi2_sum;
-        summed = true;
-      }
-    }
-    if (!summed) {
-      for (int e = 0; e < nseg; e++) {
-        const double xi = -R + (e + 0.5) * w;
-        const double g = gc - s[THETA] * xi;
-        const double closed = g < 0.0 ? kn * g : 0.0;    // unbonded: compression only
-        double sig = bonded[e] != 0.0 ? kn * g : closed;
-        int mode = 0;
-        if (bonded[e] != 0.0 && sig >= sigma_b) {    // step 1: tension break
-          bonded[e] = 0.0;
-          mode = 1;
-          sig = closed;
+      // deleted once the disks have moved apart by more than the joint's diameter: the facet ends'
+      // tangential displacement (slide plus the relative rotation's R |theta|: disks that roll on
+      // each other carry their facets apart too, and the small-rotation gap law above would
+      // otherwise push them apart with kn |theta| R) and the opening
+      const double open = gc > 0.0 ? gc : 0.0;
+      const double slide = std::fabs(us) + std::fabs(theta) * R;
+      if (slide * slide + open * open > 4.0 * R * R) {
+        if (a < nlocal) {
+          state->record_break(now(), x[3 * a + 0] + la * nx, x[3 * a + 1] + la * ny, 3, tag[a], tag[b],
+                              0.0, 0.0, -1.0);
+          ndeleted++;
         }
-        double t = tau[e] + dtau;    // step 2: trial shear stress
-        double recorded = t;         // a shear break records the stress that broke it
-        if (bonded[e] != 0.0) {
-          if (std::fabs(t) >= c_b - sig * tphi) {    // Eq. 3.8: shear break
-            bonded[e] = 0.0;
-            mode = 2;
-            t = 0.0;
-          }
+        bondlist[n][2] = 0;
+        remove_bond(i1, i2);
+        state->forget(n);
+        continue;
+      }
+
+      double fn = 0.0, fs = 0.0, mom = 0.0;
+      bool summed = false;
+      if (kind == INTACT) {
+        // every segment bonded (most joints, most of the time): the segments' normal stresses are
+        // linear in xi and their shear stresses equal (each got the same increments since the
+        // joint was made), so the sums have closed forms (sum xi_e = 0, sum xi_e^2 = w^2 N (N^2 -
+        // 1) / 12), and the segment under the most tension is the one nearest to breaking in
+        // either mode (Eq. 3.8: tension lowers the shear strength)
+        const double t = tau[0] + dtau;
+        const double sig_max = c.kn * (gc + std::fabs(theta) * (R - 0.5 * w));
+        if (sig_max < c.sigma_b && std::fabs(t) < c.c_b - sig_max * c.tan_phi_b) {
+          tau[0] = t;
+          fn = c.kn * gc * 2.0 * R;
+          fs = t * 2.0 * R;
+          mom = -c.kn * theta * w * w * w * xi2_sum;
+          summed = true;
         } else {
-          const double limit = sig < 0.0 ? -mu * sig : 0.0;    // Eq. 3.7: slip
-          if (std::fabs(t) > limit) t = std::copysign(limit, t);
+          // a segment breaks this step: from here on each segment keeps its own values
+          for (int e = 0; e < nseg_; e++) {
+            tau[e] = tau[0];
+            bonded[e] = 1.0;
+          }
+          s[KIND] = BONDED;
         }
-        tau[e] = t;
-        if (mode && a < nlocal)
-          state->record_break(now(), x[a][0] + la * nx + xi * tx, x[a][1] + la * ny + xi * ty, mode,
-                              tag[a], tag[b], sig, recorded, e);
-        fn += sig * w;    // step 3
-        fs += t * w;
-        mom += sig * w * xi;
       }
-    }
+      if (!summed) {
+        for (int e = 0; e < nseg_; e++) {
+          const double xi = -R + (e + 0.5) * w;
+          const double g = gc - theta * xi;
+          const double closed = g < 0.0 ? c.kn * g : 0.0;    // unbonded: compression only
+          double sig = bonded[e] != 0.0 ? c.kn * g : closed;
+          int mode = 0;
+          if (bonded[e] != 0.0 && sig >= c.sigma_b) {    // step 1: tension break
+            bonded[e] = 0.0;
+            mode = 1;
+            sig = closed;
+          }
+          double t = tau[e] + dtau;    // step 2: trial shear stress
+          double recorded = t;         // a shear break records the stress that broke it
+          if (bonded[e] != 0.0) {
+            if (std::fabs(t) >= c.c_b - sig * c.tan_phi_b) {    // Eq. 3.8: shear break
+              bonded[e] = 0.0;
+              mode = 2;
+              t = 0.0;
+            }
+          } else {
+            const double limit = sig < 0.0 ? -c.mu * sig : 0.0;    // Eq. 3.7: slip
+            if (std::fabs(t) > limit) t = std::copysign(limit, t);
+          }
+          tau[e] = t;
+          if (mode && a < nlocal)
+            state->record_break(now(), x[3 * a + 0] + la * nx + xi * tx,
+                                x[3 * a + 1] + la * ny + xi * ty, mode, tag[a], tag[b], sig, recorded, e);
+          fn += sig * w;    // step 3
+          fs += t * w;
+          mom += sig * w * xi;
+        }
+      }
 
-    const double fbx = -fn * nx + fs * tx, fby = -fn * ny + fs * ty;
-    if (newton_bond || b < nlocal) {
-      f[b][0] += fbx;
-      f[b][1] += fby;
-      torque[b][2] += -lb * fs + mom;
+      const double fbx = -fn * nx + fs * tx, fby = -fn * ny + fs * ty;
+      if (newton_bond || b < nlocal) {
+        f[3 * b + 0] += fbx;
+        f[3 * b + 1] += fby;
+        torque[3 * b + 2] += -lb * fs + mom;
+      }
+      if (newton_bond || a < nlocal) {
+        f[3 * a + 0] -= fbx;
+        f[3 * a + 1] -= fby;
+        torque[3 * a + 2] += -la * fs - mom;
+      }
+      if (evflag) ev_tally_xyz(a, b, nlocal, newton_bond, 0.0, -fbx, -fby, 0.0, -dx, -dy, 0.0);
     }
-    if (newton_bond || a < nlocal) {
-      f[a][0] -= fbx;
-      f[a][1] -= fby;
-      torque[a][2] += -la * fs - mom;
-    }
-    if (evflag) ev_tally_xyz(a, b, nlocal, newton_bond, 0.0, -fbx, -fby, 0.0, -dx, -dy, 0.0);
   }
   r0_max = r0max;
   count_removed(ndeleted);
@@ -280,7 +300,8 @@ double BondDemFlatJoint::single(int type, double rsq, int i, int j, double &ffor
   double fn = 0.0;
   for (int e = 0; e < nseg; e++) {
     const double g = gc - s[THETA] * (-R + (e + 0.5) * w);
-    fn += (s[SEG + nseg + e] != 0.0 || g < 0.0 ? coeffs[KN][type] * g : 0.0) * w;
+    const bool bonded = s[KIND] == INTACT || s[SEG + nseg + e] != 0.0;
+    fn += (bonded || g < 0.0 ? coeffs[KN][type] * g : 0.0) * w;
   }
   fforce = -fn / L;
   return 0.0;

@@ -44,8 +44,11 @@ BondDemParallel::BondDemParallel(LAMMPS *lmp) :
 void BondDemParallel::init_style()
 {
   BondDem::init_style();
-  tan_phi.assign(atom->nbondtypes + 1, 0.0);
-  for (int t = 1; t <= atom->nbondtypes; t++) tan_phi[t] = std::tan(coeffs[PHI][t] * M_PI / 180.0);
+  type_coeffs.assign(atom->nbondtypes + 1, TypeCoeffs{});
+  for (int t = 1; t <= atom->nbondtypes; t++)
+    type_coeffs[t] = {2.0 * coeffs[KN][t],      2.0 * coeffs[KS][t],     coeffs[KN][t] * 8.0 / 12.0,
+                      coeffs[LAMBDA][t],        coeffs[SIGMA_C][t],      coeffs[COHESION][t],
+                      std::tan(coeffs[PHI][t] * M_PI / 180.0), coeffs[GAMMA_N][t], coeffs[GAMMA_S][t]};
 }
 
 std::string BondDemParallel::record_columns() const
@@ -65,106 +68,117 @@ void BondDemParallel::check_coeffs(const double *v)
 void BondDemParallel::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  if (atom->nmax == 0) return;    // no per-atom arrays yet
 
-  double **x = atom->x, **v = atom->v, **omega = atom->omega;
-  double **f = atom->f, **torque = atom->torque;
-  double *radius = atom->radius;
-  tagint *tag = atom->tag;
+  // everything the loop reads goes into locals: the calls in its rare branches (a break) would
+  // otherwise make the compiler reload members through `this` for every bond
+  // per-atom 3-vectors through their contiguous blocks (as LAMMPS's OPENMP styles read them):
+  // one load per value instead of a row pointer and then the value
+  double *const x = atom->x[0], *const v = atom->v[0], *const omega = atom->omega[0];
+  double *const f = atom->f[0], *const torque = atom->torque[0];
+  const double *radius = atom->radius;
+  const tagint *tag = atom->tag;
   int **bondlist = neighbor->bondlist;
   const int nbondlist = neighbor->nbondlist;
   const int nlocal = atom->nlocal;
   const int newton_bond = force->newton_bond;
-  const double dt = update->dt;
+  const TypeCoeffs *tcs = type_coeffs.data();
   // the forces a run's setup recomputes at unchanged positions must not increment the state
-  const double inc = update->setupflag ? 0.0 : dt;
+  const double inc = update->setupflag ? 0.0 : update->dt;
   int nbroken = 0;
   double r0max = r0_max;
 
   double *sv = state->bond_values(bondlist, nbondlist);
-  for (int n = 0; n < nbondlist; n++) {
-    const int type = bondlist[n][2];
-    if (type <= 0) continue;
-    const int i1 = bondlist[n][0], i2 = bondlist[n][1];    // i1 is always local
-    // compute in atom-ID order: ranks holding either copy then get identical numbers
-    const bool flip = state->flipped(n);
-    const int a = flip ? i2 : i1;
-    const int b = flip ? i1 : i2;
-    double *s = sv + n * NSTATE;
-    const bool fresh = state->fresh(n);
-
-    const double dx = x[b][0] - x[a][0], dy = x[b][1] - x[a][1];
-    const double L = std::sqrt(dx * dx + dy * dy);
-    if (fresh) {
-      s[R0] = L;    // the bond's reference state: as it is when first seen
-      state->set_initialised(n);
-    }
-    if (s[R0] > r0max) r0max = s[R0];
-    const double inv_L = 1.0 / L;
-    const double nx = dx * inv_L, ny = dy * inv_L;
-    const double tx = -ny, ty = nx;
-    const double ra = radius[a], rb = radius[b];
-    const double la = ra + 0.5 * (L - ra - rb), lb = L - la;
-
-    const double R = coeffs[LAMBDA][type] * (ra < rb ? ra : rb);
-    const double inv_R = 1.0 / R;
-    const double area = 2.0 * R;
-    const double inertia = 8.0 * R * R * R / 12.0;
-
-    const double dvx = v[b][0] - v[a][0], dvy = v[b][1] - v[a][1];
-    const double vn = dvx * nx + dvy * ny;
-    const double vs = dvx * tx + dvy * ty - omega[a][2] * la - omega[b][2] * lb;
-
-    const double fn = coeffs[KN][type] * area * (L - s[R0]);    // tension positive
-    s[FS] -= coeffs[KS][type] * area * vs * inc;
-    s[MOM] -= coeffs[KN][type] * inertia * (omega[b][2] - omega[a][2]) * inc;
-
-    // 1/A = 0.5/R and R/I = 1.5/R^2 (divisions are the slow part of this loop)
-    const double sigma_n = -0.5 * fn * inv_R;
-    const double sigma = -sigma_n + 1.5 * std::fabs(s[MOM]) * inv_R * inv_R;
-    const double tau = 0.5 * std::fabs(s[FS]) * inv_R;
-    int mode = 0;
-    if (sigma >= coeffs[SIGMA_C][type])
-      mode = 1;
-    else if (tau >= coeffs[COHESION][type] + sigma_n * tan_phi[type])
-      mode = 2;
-
-    if (mode) {
-      if (a < nlocal) {
-        // one record per bond: by the rank that owns the lower-ID atom
-        state->record_break(now(), x[a][0] + la * nx, x[a][1] + la * ny, mode, tag[a], tag[b],
-                            sigma, tau, sigma_n);
-        nbroken++;
+  unsigned char *fresh = state->fresh_data();
+  const unsigned char *flip = state->flip_data();
+  BondChunk chunk;
+  for (int first = 0; first < nbondlist; first += BondChunk::kSize) {
+    chunk.fill(bondlist, flip, x, first, nbondlist);
+    for (int k = 0; k < chunk.count; k++) {
+      const int n = first + k;
+      const int type = bondlist[n][2];
+      if (type <= 0) continue;
+      const int i1 = bondlist[n][0], i2 = bondlist[n][1];    // i1 is always local
+      const TypeCoeffs &c = tcs[type];
+      double *s = sv + n * NSTATE;
+      // in atom-ID order: ranks holding either copy then get identical numbers
+      const int a = chunk.a[k], b = chunk.b[k];
+      const double dx = chunk.dx[k], dy = chunk.dy[k];
+      const double L = chunk.L[k];
+      if (fresh[n]) {
+        s[R0] = L;    // the bond's reference state: as it is when first seen
+        fresh[n] = 0;
       }
-      bondlist[n][2] = 0;
-      remove_bond(i1, i2);
-      state->forget(n);
-      continue;
-    }
+      if (s[R0] > r0max) r0max = s[R0];
+      const double inv_L = chunk.inv_L[k];
+      const double nx = dx * inv_L, ny = dy * inv_L;
+      const double tx = -ny, ty = nx;
+      const double ra = radius[a], rb = radius[b];
+      const double la = ra + 0.5 * (L - ra - rb), lb = L - la;
 
-    const double fsn = s[FS] - coeffs[GAMMA_S][type] * vs;
-    const double fnn = -fn - coeffs[GAMMA_N][type] * vn;    // along n, on b
-    const double fbx = fnn * nx + fsn * tx, fby = fnn * ny + fsn * ty;
-    const double tq_b = -lb * fsn + s[MOM];
-    const double tq_a = -la * fsn - s[MOM];
+      const double R = c.lambda * (ra < rb ? ra : rb);
 
-    if (newton_bond || b < nlocal) {
-      f[b][0] += fbx;
-      f[b][1] += fby;
-      torque[b][2] += tq_b;
-    }
-    if (newton_bond || a < nlocal) {
-      f[a][0] -= fbx;
-      f[a][1] -= fby;
-      torque[a][2] += tq_a;
-    }
+      const double dvx = v[3 * b + 0] - v[3 * a + 0], dvy = v[3 * b + 1] - v[3 * a + 1];
+      const double vn = dvx * nx + dvy * ny;
+      const double vs = dvx * tx + dvy * ty - omega[3 * a + 2] * la - omega[3 * b + 2] * lb;
 
-    if (evflag) {
-      double ebond = 0.0;
-      if (eflag)
-        ebond = 0.5 * fn * fn / (coeffs[KN][type] * area) + 0.5 * s[FS] * s[FS] / (coeffs[KS][type] * area) +
-            0.5 * s[MOM] * s[MOM] / (coeffs[KN][type] * inertia);
-      // force on a, separation x_a - x_b
-      ev_tally_xyz(a, b, nlocal, newton_bond, ebond, -fbx, -fby, 0.0, -dx, -dy, 0.0);
+      const double fn = c.kn_area * R * (L - s[R0]);    // tension positive
+      const double fs = s[FS] - c.ks_area * R * vs * inc;
+      const double mom = s[MOM] - c.kn_inertia * R * R * R * (omega[3 * b + 2] - omega[3 * a + 2]) * inc;
+      s[FS] = fs;
+      s[MOM] = mom;
+
+      // PFC's stresses, sigma = Fn / A + |M| R / I and tau = |Fs| / A with 1/A = 0.5/R and R/I =
+      // 1.5/R^2, compared times R^2 and R (divisions are the slow part of this loop); the
+      // stresses themselves only for a break's record
+      const double tension = 0.5 * fn * R + 1.5 * std::fabs(mom);    // sigma R^2
+      const double shear = 0.5 * std::fabs(fs);                      // tau R
+      int mode = 0;
+      if (tension >= c.sigma_c * R * R)
+        mode = 1;
+      else if (shear >= c.cohesion * R - 0.5 * fn * c.tan_phi)    // (c + sigma_n tan phi) R
+        mode = 2;
+
+      if (mode) {
+        if (a < nlocal) {
+          // one record per bond: by the rank that owns the lower-ID atom
+          const double sigma_n = -0.5 * fn / R, sigma = tension / (R * R), tau = shear / R;
+          state->record_break(now(), x[3 * a + 0] + la * nx, x[3 * a + 1] + la * ny, mode, tag[a], tag[b],
+                              sigma, tau, sigma_n);
+          nbroken++;
+        }
+        bondlist[n][2] = 0;
+        remove_bond(i1, i2);
+        state->forget(n);
+        continue;
+      }
+
+      const double fsn = fs - c.gamma_s * vs;
+      const double fnn = -fn - c.gamma_n * vn;    // along n, on b
+      const double fbx = fnn * nx + fsn * tx, fby = fnn * ny + fsn * ty;
+      const double tq_b = -lb * fsn + mom;
+      const double tq_a = -la * fsn - mom;
+
+      if (newton_bond || b < nlocal) {
+        f[3 * b + 0] += fbx;
+        f[3 * b + 1] += fby;
+        torque[3 * b + 2] += tq_b;
+      }
+      if (newton_bond || a < nlocal) {
+        f[3 * a + 0] -= fbx;
+        f[3 * a + 1] -= fby;
+        torque[3 * a + 2] += tq_a;
+      }
+
+      if (evflag) {
+        double ebond = 0.0;
+        if (eflag) {
+          const double ka = c.kn_area * R, kb = c.ks_area * R, ki = c.kn_inertia * R * R * R;
+          ebond = 0.5 * fn * fn / ka + 0.5 * fs * fs / kb + 0.5 * mom * mom / ki;
+        }
+        // force on a, separation x_a - x_b
+        ev_tally_xyz(a, b, nlocal, newton_bond, ebond, -fbx, -fby, 0.0, -dx, -dy, 0.0);
+      }
     }
   }
   r0_max = r0max;

@@ -25,7 +25,12 @@ class BondDemParallel : public BondDem {
   bool contact_in_parallel() const override { return true; }
   std::string record_columns() const override;
   void check_coeffs(const double *v) override;
-  std::vector<double> tan_phi;    // per type
+  // per bond type, read by the bond loop (filled in init_style): kn_bar A / R, ks_bar A / R,
+  // kn_bar I / R^3 (A = 2 R t, I = (2R)^3 t / 12), lambda, strengths, tan(phi), dashpots
+  struct TypeCoeffs {
+    double kn_area, ks_area, kn_inertia, lambda, sigma_c, cohesion, tan_phi, gamma_n, gamma_s;
+  };
+  std::vector<TypeCoeffs> type_coeffs;
 };
 
 }    // namespace LAMMPS_NS

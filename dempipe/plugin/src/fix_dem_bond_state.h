@@ -50,6 +50,10 @@ class FixDemBondState : public Fix {
   // entry n's second atom has the lower ID (the styles compute in atom-ID order)
   bool flipped(int n) const { return flip_flags[n] != 0; }
   void set_initialised(int n) { fresh_flags[n] = 0; }
+  // the same flags as arrays, for a bond loop that keeps them in locals (a call in its rare
+  // branches would otherwise make the compiler reload them through the fix for every bond)
+  unsigned char *fresh_data() { return fresh_flags.data(); }
+  const unsigned char *flip_data() const { return flip_flags.data(); }
   // entry n's bond broke: forget it in the list and on the local atoms
   void forget(int n);
   // scatter now if the list holds newer values than the atoms
