@@ -13,9 +13,10 @@ rate per CPU second (loop time x LAMMPS's "% CPU use"), which the ratios are tak
 
     python benchmarks/plugin_speed.py [SIDE] [STEPS] [RANKS] [REPEATS]   (defaults 174 2000 1 2)
 
-Note on the pair work: the bpm styles run with overlay/pair no (special_bonds lj 0: bonded pairs
-skip the contact), dem/parallel with the contact in parallel (PFC's way: bonded pairs that touch
-also push through it), so the parallel bond's deck has more pair work.
+Note on the pair work: in every deck the pair style skips bonded pairs (special_bonds lj 0): the
+bpm styles run with overlay/pair no, the flat joint replaces the contact while it exists, and
+dem/parallel computes the linear contact of its bonded pairs itself (PFC's linear parallel bond
+model holds both), so its bond loop does that work.
 """
 
 from __future__ import annotations
@@ -95,9 +96,9 @@ newton on off
 {plugin}read_data lattice.data
 set group all density/disc {density!r}
 pair_style granular
-pair_coeff * * hooke {contact.kn!r} {contact.restitution!r} tangential linear_history {contact.kt!r} 1.0 {contact.friction!r} damping coeff_restitution
+pair_coeff * * hooke {contact.kn!r} {contact.restitution!r} tangential linear_history {contact.kt!r} {contact.tangential_damping!r} {contact.friction!r} damping coeff_restitution
 special_bonds lj 0 1 1 coul 1 1 1
-{render(BOND_MODELS[model].partial, {"bond": coeffs})}
+{render(BOND_MODELS[model].partial, {"bond": coeffs, "contact": contact_values(contact)})}
 neighbor {0.3 * RADIUS!r} bin
 neigh_modify delay 0 every 1 check yes
 fix integrate all {integrator} disc
@@ -108,6 +109,13 @@ thermo_style custom step atoms bonds ke
 thermo {steps}
 run {steps}
 """
+
+
+def contact_values(contact) -> dict:
+    """The contact's values as the scenes hand them to the partials (dem/parallel computes the
+    contact of bonded disks itself)."""
+    return {"kn": contact.kn, "kt": contact.kt, "friction": contact.friction,
+            "restitution": contact.restitution, "tangential_damping": contact.tangential_damping}
 
 
 LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")

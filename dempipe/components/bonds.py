@@ -127,6 +127,7 @@ def flatjoint_coefficients(bond, geom: BondGeometry) -> dict:
     inertia = t * (2.0 * lam * r) ** 3 / 12.0
     return {
         "segments": bond.segments,
+        "lambda_mode": "max" if bond.radius_multiplier_mode == "maximum" else "fixed",
         "kn": kn,
         "ks": ks,
         "lambda": lam,

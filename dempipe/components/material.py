@@ -20,7 +20,7 @@ import math
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Optional
+from typing import Literal, Optional
 
 from pydantic import Field, ValidationError
 
@@ -54,6 +54,11 @@ class Contact(Strict):
         """Restitution coefficient equivalent to `damping_ratio` for a linear spring-dashpot."""
         return restitution_from_damping_ratio(self.damping_ratio)
 
+    @property
+    def tangential_damping(self) -> float:
+        """Shear dashpot as a fraction of the normal one (LAMMPS linear_history's x_t), -."""
+        return 1.0
+
 
 class Bond(Strict):
     """Parallel-bond micro-parameters (seed 3.2.3.2); `model` picks the LAMMPS bond style."""
@@ -62,6 +67,10 @@ class Bond(Strict):
     modulus: float = Field(gt=0, le=1e13, description="bond modulus E_b, Pa")
     stiffness_ratio: float = Field(2.5, gt=0, le=100, description="bond kn/ks, -")
     radius_multiplier: float = Field(1.0, gt=0, le=1, description="lambda: bond radius / min(r1, r2), -")
+    radius_multiplier_mode: Literal["fixed", "maximum"] = Field(
+        "fixed", description="seed Table 3-1: lambda is every flat joint's (`fixed`) or the most one gets "
+                             "(`maximum`: reduced at installation so no two facets of a disk overlap, Fig. 3.9; "
+                             "`flatjoint` only)")
     tensile_strength: float = Field(gt=0, le=1e11, description="bond tensile strength sigma_c, Pa")
     shear_strength: float = Field(gt=0, le=1e11, description="bond shear strength (cohesion) tau_c, Pa")
     friction_angle: float = Field(
@@ -86,6 +95,9 @@ class Bond(Strict):
     def model_post_init(self, __context) -> None:
         if self.model not in BOND_MODELS:
             raise ValueError(f"unknown bond model {self.model!r}; allowed: {sorted(BOND_MODELS)}")
+        if self.radius_multiplier_mode == "maximum" and self.model != "flatjoint":
+            raise ValueError(f"radius_multiplier_mode = 'maximum' is the flat joint's (Table 3-1); bond model "
+                             f"{self.model!r} takes 'fixed'")
         if self.bonded_fraction + self.gapped_fraction > 1 + 1e-12:
             raise ValueError(f"bonded_fraction + gapped_fraction = {self.bonded_fraction + self.gapped_fraction:g}; "
                              "allowed: <= 1 (the rest is slit)")

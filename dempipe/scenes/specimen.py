@@ -158,6 +158,7 @@ def specimen_context(rock: Rock, packing: Packing, relax: Relax, material, therm
         "contact": {
             "kn": material.contact.kn, "kt": material.contact.kt,
             "friction": material.contact.friction, "restitution": material.contact.restitution,
+            "tangential_damping": material.contact.tangential_damping,
         },
         "bond": bond,
         "bond_partial": model.partial,

@@ -13,9 +13,10 @@ def plugin(cache_dir):
 
 
 def two_disks(plugin, log, r_a, r_b, gap, bond_style, bond_coeff, dt=1e-8, kn_contact=1e10,
-              special="lj 1 1 1 coul 1 1 1"):
+              special="lj 0 1 1 coul 1 1 1"):
     """Disk 1 at the origin, disk 2 on +x at r_a + r_b + gap, bonded; no integrator: tests move
-    what they move. The contact (granular hooke, friction 0.5) sees bonded pairs by `special`."""
+    what they move. The pair contact (granular hooke, friction 0.5, restitution 0.5) skips bonded
+    pairs by the default `special` (both plugin styles replace it while bonded)."""
     lmp = open_lammps(log=str(log))
     L = r_a + r_b + gap
     for line in f"""

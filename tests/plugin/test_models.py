@@ -22,16 +22,18 @@ def material_file(tmp_path, **bond):
     return path
 
 
-@pytest.mark.parametrize("model, style", [("parallel", "dem/parallel"), ("flatjoint", "dem/flatjoint segments 6")])
-def test_deck_loads_the_plugin_before_the_bond_style(plugin, tmp_path, model, style):
-    path = material_file(tmp_path, model=model, friction_angle=30.0, segments=6)
+@pytest.mark.parametrize("model, style, mode", [("parallel", "dem/parallel", "fixed"),
+                                               ("flatjoint", "dem/flatjoint segments 6 lambda fixed", "fixed"),
+                                               ("flatjoint", "dem/flatjoint segments 6 lambda max", "maximum")])
+def test_deck_loads_the_plugin_before_the_bond_style(plugin, tmp_path, model, style, mode):
+    path = material_file(tmp_path, model=model, friction_angle=30.0, segments=6, radius_multiplier_mode=mode)
     deck = resolve("specimen", SMALL + [f'material="{path}"']).prepared.decks["in.lammps"]
     lines = deck.splitlines()
     load = lines.index(f"plugin          load {plugin}")
     style_line = next(i for i, l in enumerate(lines) if l.startswith("bond_style") and "dem/" in l)
     assert load < style_line and lines[style_line].split(None, 1)[1] == style
-    weights = "lj 1 1 1 coul 1 1 1" if model == "parallel" else "lj 0 1 1 coul 1 1 1"
-    assert lines[style_line - 1] == f"special_bonds   {weights}"
+    # both replace the pair contact while bonded (dem/parallel computes it itself)
+    assert lines[style_line - 1] == "special_bonds   lj 0 1 1 coul 1 1 1"
 
 
 def test_native_models_load_no_plugin(tmp_path):
@@ -54,3 +56,9 @@ def test_flatjoint_fractions_must_add_up(tmp_path):
     path = material_file(tmp_path, model="flatjoint", bonded_fraction=0.7, gapped_fraction=0.5)
     with pytest.raises(InputError, match="bonded_fraction \\+ gapped_fraction"):
         load_material(str(path))
+
+
+def test_reduced_lambda_is_the_flat_joint_s(tmp_path):
+    path = material_file(tmp_path, model="parallel", radius_multiplier_mode="maximum")
+    with pytest.raises(InputError, match="radius_multiplier_mode"):
+        resolve("specimen", SMALL + [f'material="{path}"'])

@@ -17,7 +17,9 @@ SIGMA_C, COH, PHI = 1e7, 2e7, 30.0
 
 
 def coeff(sigma_c=SIGMA_C, coh=COH, phi=PHI, gn=0.0, gs=0.0):
-    return f"{KN!r} {KS!r} {LAM!r} {sigma_c!r} {coh!r} {phi!r} {gn!r} {gs!r}"
+    """The bond's values, then its contact's: two_disks's pair contact (kn 1e10, kt 0.4 kn,
+    friction 0.5, restitution 0.5, x_t 1)."""
+    return f"{KN!r} {KS!r} {LAM!r} {sigma_c!r} {coh!r} {phi!r} {gn!r} {gs!r} 1e10 4e9 0.5 0.5 1.0"
 
 
 def geometry(r_a, r_b):
@@ -162,4 +164,52 @@ def test_shear_break_on_the_mohr_coulomb_line(plugin, tmp_path, sigma_n):
     strength = COH + rec["sigma_n"] * math.tan(math.radians(PHI))
     step_tau = KS * v * dt
     assert strength <= rec["tau"] < strength + 1.01 * step_tau
+    lmp.close()
+
+
+def _contact_damping(r_a, r_b, e=0.5, kn=1e10, density=2500.0):
+    """c = d sqrt(m_eff kn), d = -2 ln e / sqrt(pi^2 + ln^2 e): the hooke contact's dashpot."""
+    m_a, m_b = density * math.pi * r_a**2, density * math.pi * r_b**2
+    d = -2 * math.log(e) / math.sqrt(math.pi**2 + math.log(e) ** 2)
+    return d * math.sqrt(m_a * m_b / (m_a + m_b) * kn)
+
+
+def test_bonded_disks_that_overlap_push_and_rub_through_the_bond_s_contact(plugin, tmp_path):
+    """PFC's linear parallel bond model: the linear contact beside the bond. Overlapping by delta
+    and sliding at v: the shear on disk 2 is the bond's -ks A u_s plus the contact's -kt u_s - c v
+    until that reaches the Coulomb limit mu kn delta, then the bond's plus the limit."""
+    r_a, r_b, delta = 1e-3, 0.8e-3, 1e-8
+    dt, v = 1e-8, 1e-3
+    lmp = two_disks(plugin, tmp_path / "log", r_a, r_b, -delta, "dem/parallel", coeff(), dt=dt)
+    area, _, _ = geometry(r_a, r_b)
+    c = _contact_damping(r_a, r_b)
+    lmp.command(f"fix slide b move linear 0 {v!r} 0")
+    lmp.command("run 500 post no")  # u_s = 5e-9 m: the contact sticks (kt u_s = 20 N < 50 N)
+    f, _ = forces(lmp)
+    us = v * dt * 500
+    assert f[1, 0] == pytest.approx(1e10 * delta, rel=1e-3)  # pushed apart by the contact
+    assert f[1, 1] == pytest.approx(-KS * area * us - (4e9 * us + c * v), rel=1e-4)
+    lmp.command("run 9500 post no")  # u_s = 1e-7 m: sliding
+    f, _ = forces(lmp)
+    us = v * dt * 10000
+    assert f[1, 1] == pytest.approx(-KS * area * us - 0.5 * 1e10 * delta, rel=1e-4)
+    lmp.close()
+
+
+def test_the_pair_style_takes_the_contact_over_when_the_bond_breaks(plugin, tmp_path):
+    """The bond breaks in shear between overlapping disks: from the next step the pair style
+    pushes them apart (its neighbour list is told at once, not at its next rebuild). Its shear
+    starts again from the dashpot alone (the pair keeps its own history, as with LAMMPS's bpm
+    styles): the contact's elastic shear is not handed over."""
+    r_a, r_b, delta = 1e-3, 0.8e-3, 1e-8
+    dt, v = 1e-8, 1e-3
+    lmp = two_disks(plugin, tmp_path / "log", r_a, r_b, -delta, "dem/parallel", coeff(coh=1e5, phi=0.0), dt=dt)
+    lmp.command(f"fix slide b move linear 0 {v!r} 0")
+    _pull_until_break(lmp, 10, 1000, 1)
+    lmp.command("run 1 post no")
+    f, _ = forces(lmp)
+    assert lmp.get_thermo("bonds") == 0
+    assert f[1, 0] == pytest.approx(1e10 * delta, rel=1e-3)
+    c = _contact_damping(r_a, r_b)
+    assert c * v <= abs(f[1, 1]) < c * v + 4e9 * v * dt * 11
     lmp.close()

@@ -33,9 +33,10 @@ def parallel_specimen(tmp_path_factory, cache_dir):
 
 
 # the flat joint on the parallel specimen: medium's stiffness per area, weaker segments so they break;
-# 3 segments, not the default 4, so the restart must carry the count
+# 3 segments, not the default 4, and lambda reduced per joint (Fig. 3.9: ghost disks' facet limits
+# come from their own ranks), so the restart must carry both settings
 FLATJOINT = """special_bonds   lj 0 1 1 coul 1 1 1
-bond_style      dem/flatjoint segments 3
+bond_style      dem/flatjoint segments 3 lambda max
 bond_coeff      1 6.4e13 2.6e13 1.0 0.5 1e-6 0.6 0.2 3 5e6 2e7 30"""
 STATE = {"parallel": "DEMPIPE_PARALLEL_STATE", "flatjoint": "DEMPIPE_FLATJOINT_STATE"}
 

@@ -24,7 +24,7 @@ def test_ucs_deck_declares_the_bond_style_again_with_a_record():
     restart = lines.index("read_restart    specimen.restart")
     style = [i for i, line in enumerate(lines) if line.startswith("bond_style      dem/flatjoint")]
     assert len(style) == 1 and style[0] > restart
-    assert lines[style[0]].endswith("segments 4 record plugin_breaks.txt")
+    assert lines[style[0]].endswith("segments 4 lambda fixed record plugin_breaks.txt")
     assert lines[style[0] + 1].startswith("bond_coeff      1 ")
     assert "fix             integrate all nve/sphere disc" in lines
 

@@ -9,6 +9,8 @@
 #include "force.h"
 #include "memory.h"
 #include "modify.h"
+#include "neigh_list.h"
+#include "neighbor.h"
 #include "update.h"
 #include "utils.h"
 
@@ -101,9 +103,10 @@ void BondDem::find_or_create_state()
   // after read_restart the fix must be created only now, when the atoms (and their saved
   // per-bond state, which LAMMPS hands to a fix of this ID when it is created) are in place
   Fix *fix = modify->get_fix_by_id(state_id);
-  if (!fix) fix = modify->add_fix(fmt::format("{} all dem/bond/state {}", state_id, nstate()));
+  if (!fix)
+    fix = modify->add_fix(fmt::format("{} all dem/bond/state {} {}", state_id, nstate(), nstate_hot()));
   state = dynamic_cast<FixDemBondState *>(fix);
-  if (!state || state->nvalues != nstate())
+  if (!state || state->nvalues != nstate() || state->nhot != nstate_hot())
     error->all(FLERR, "bond_style {}: fix {} is not its state fix (or holds another number of "
                "values per bond)", style_name, state_id);
   state->set_record_file(record_file, record_columns());
@@ -140,6 +143,26 @@ void BondDem::remove_bond(int i1, int i2)
         break;
       }
     }
+    unmask_pair(i, partner);
+  }
+}
+
+void BondDem::unmask_pair(int i, tagint partner)
+{
+  // With lj 0 and coul 1 weights LAMMPS keeps bonded pairs in the pair neighbour lists, marked
+  // by special bits that make the pair style skip them. The special list above is read only at
+  // the next rebuild, so clear the pair's bits in the lists now: the contact acts from the next
+  // force call (as LAMMPS's own fix update/special/bonds does for the bpm styles).
+  const tagint *tag = atom->tag;
+  const int clear = ~(3 << SBBITS);
+  for (int l = 0; l < neighbor->nlist; l++) {
+    NeighList *list = neighbor->lists[l];
+    if (!list || list->copy || list->kokkos || !list->firstneigh || !list->numneigh) continue;
+    if (list->inum < atom->nlocal) continue;    // a list of a group only: not the pair style's
+    int *jlist = list->firstneigh[i];
+    const int jnum = list->numneigh[i];
+    for (int jj = 0; jj < jnum; jj++)
+      if ((jlist[jj] >> SBBITS & 3) && tag[jlist[jj] & NEIGHMASK] == partner) jlist[jj] &= clear;
   }
 }
 

@@ -15,28 +15,36 @@ namespace LAMMPS_NS {
 
 class FixDemBondState;
 
-// The bond loop's geometry a chunk of bonds at a time: the atoms in atom-ID order (a the lower
-// ID), their separation and its length and inverse. The square roots and divisions of a chunk
-// run in one loop of their own, which the compiler vectorises and the CPU overlaps; inside the
-// force loop each bond waited for its own (about a quarter of that loop's time).
+// The bond loop's geometry and kinematics a chunk of bonds at a time: the atoms in atom-ID order
+// (a the lower ID), their separation and its length and inverse, relative velocity and spins.
+// Gathering the atoms' values in a loop of their own lets the CPU fetch many at once; the square
+// roots and divisions of a chunk run in another, which the compiler vectorises. Inside the force
+// loop each bond waited for its own (about a third of that loop's time).
 struct BondChunk {
   static constexpr int kSize = 64;
   int first, count;
   int a[kSize], b[kSize];
   double dx[kSize], dy[kSize], L[kSize], inv_L[kSize];
+  double dvx[kSize], dvy[kSize], wa[kSize], wb[kSize];
 
-  // bonds first .. first + count - 1 of the list; x is the atoms' contiguous coordinates
-  void fill(int **bondlist, const unsigned char *flip, const double *x, int first_, int nbondlist)
+  // bonds first .. first + count - 1 of the list; x, v, omega are the atoms' contiguous 3-vectors
+  void fill(int **bondlist, const unsigned char *flip, const double *x, const double *v,
+            const double *omega, int first_, int nbondlist)
   {
     first = first_;
     count = nbondlist - first < kSize ? nbondlist - first : kSize;
     for (int k = 0; k < count; k++) {
       const int *bond = bondlist[first + k];
       const int i1 = bond[0], i2 = bond[1];
-      a[k] = flip[first + k] ? i2 : i1;
-      b[k] = flip[first + k] ? i1 : i2;
-      dx[k] = x[3 * b[k]] - x[3 * a[k]];
-      dy[k] = x[3 * b[k] + 1] - x[3 * a[k] + 1];
+      const int ia = flip[first + k] ? i2 : i1, ib = flip[first + k] ? i1 : i2;
+      a[k] = ia;
+      b[k] = ib;
+      dx[k] = x[3 * ib] - x[3 * ia];
+      dy[k] = x[3 * ib + 1] - x[3 * ia + 1];
+      dvx[k] = v[3 * ib] - v[3 * ia];
+      dvy[k] = v[3 * ib + 1] - v[3 * ia + 1];
+      wa[k] = omega[3 * ia + 2];
+      wb[k] = omega[3 * ib + 2];
     }
     for (int k = count; k < kSize; k++) dx[k] = dy[k] = 1.0;
     // all kSize entries: a loop of fixed length, which -O2 vectorises
@@ -70,8 +78,10 @@ class BondDem : public Bond {
   FixDemBondState *state;
   double r0_max;
 
-  // doubles of state per bond, known once settings are read
+  // doubles of state per bond, known once settings are read; the leading nstate_hot() of them
+  // are read for every bond every step, the rest only now and then (the state fix keeps them apart)
   virtual int nstate() const = 0;
+  virtual int nstate_hot() const { return nstate(); }
   // true: the pair contact acts on bonded disks too (special_bonds lj 1 1 1); false: the bond
   // replaces the contact while it exists (special_bonds lj 0 1 1) and gives it back on deletion
   virtual bool contact_in_parallel() const = 0;
@@ -88,6 +98,8 @@ class BondDem : public Bond {
   // remove the bond between atoms i1 and i2 from each local one's bond list (and, when the
   // bond replaced the contact, from its special list, so the next neighbour list lets them touch)
   void remove_bond(int i1, int i2);
+  // let the pair style see local atom i and atom ID `partner` at once (see remove_bond)
+  void unmask_pair(int i, tagint partner);
   // the simulation time of this step
   double now() const;
   // atom->nbonds is global: every rank subtracts the bonds removed on all ranks this step

@@ -30,8 +30,10 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "fix_dem_bond_state.h"
+#include "memory.h"
 #include "force.h"
 #include "neighbor.h"
 #include "update.h"
@@ -42,14 +44,21 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <utility>
+#include <vector>
 
 using namespace LAMMPS_NS;
 
 BondDemFlatJoint::BondDemFlatJoint(LAMMPS *lmp) :
     BondDem(lmp, "dem/flatjoint", "DEMPIPE_FLATJOINT_STATE",
             {"kn", "ks", "lambda", "mu", "gap", "phi_B", "phi_G", "seed", "sigma_b", "c_b", "phi_b_deg"}),
-    nseg(4)
+    nseg(4), lambda_max(false), facet_limit(nullptr), facet_nmax(0)
 {
+}
+
+BondDemFlatJoint::~BondDemFlatJoint()
+{
+  memory->destroy(facet_limit);
 }
 
 std::string BondDemFlatJoint::record_columns() const
@@ -60,22 +69,104 @@ std::string BondDemFlatJoint::record_columns() const
 
 int BondDemFlatJoint::setting(int narg, char **arg, int iarg)
 {
-  if (strcmp(arg[iarg], "segments") != 0 || iarg + 1 >= narg) return 0;
-  nseg = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
-  if (nseg < 1 || nseg > kMaxSegments)
-    error->all(FLERR, "bond_style dem/flatjoint: segments = {} (allowed: 1 to {})", nseg, kMaxSegments);
-  return 2;
+  if (iarg + 1 >= narg) return 0;
+  if (strcmp(arg[iarg], "segments") == 0) {
+    nseg = utils::inumeric(FLERR, arg[iarg + 1], false, lmp);
+    if (nseg < 1 || nseg > kMaxSegments)
+      error->all(FLERR, "bond_style dem/flatjoint: segments = {} (allowed: 1 to {})", nseg, kMaxSegments);
+    return 2;
+  }
+  if (strcmp(arg[iarg], "lambda") == 0) {
+    if (strcmp(arg[iarg + 1], "fixed") == 0)
+      lambda_max = false;
+    else if (strcmp(arg[iarg + 1], "max") == 0)
+      lambda_max = true;
+    else
+      error->all(FLERR, "bond_style dem/flatjoint: lambda {} (allowed: fixed, max)", arg[iarg + 1]);
+    return 2;
+  }
+  return 0;
 }
 
 void BondDemFlatJoint::write_settings(FILE *fp)
 {
-  fwrite(&nseg, sizeof(int), 1, fp);
+  const int flags[2] = {nseg, lambda_max ? 1 : 0};
+  fwrite(flags, sizeof(int), 2, fp);
 }
 
 void BondDemFlatJoint::read_settings(FILE *fp)
 {
-  if (comm->me == 0) utils::sfread(FLERR, &nseg, sizeof(int), 1, fp, nullptr, error);
-  MPI_Bcast(&nseg, 1, MPI_INT, 0, world);
+  int flags[2] = {4, 0};
+  if (comm->me == 0) utils::sfread(FLERR, flags, sizeof(int), 2, fp, nullptr, error);
+  MPI_Bcast(flags, 2, MPI_INT, 0, world);
+  nseg = flags[0];
+  lambda_max = flags[1] != 0;
+}
+
+void BondDemFlatJoint::facet_limits()
+{
+  // Figure 3.9: a micro-structure is valid when each disk's facets, joined to its centre, do not
+  // overlap. Seen from disk p's centre, the facet of its joint k (half-length R_k, centre at the
+  // contact point, d_k from p's centre) spans the half-angle atan(R_k / d_k) about the joint's
+  // direction. Each facet is given at most half of the angle to its nearest neighbour on either
+  // side (then no two overlap): R_k <= d_k tan(gap_k / 2), a lambda of d_k tan(gap_k / 2) /
+  // min(r_p, r_q) from p's side. A joint takes the smaller of its two disks' limits (and the
+  // coefficient's lambda at most). Each rank finds its owned disks' limits from their bond
+  // lists; ghosts get them by one forward communication, so every rank draws the same.
+  const int maxbond = atom->bond_per_atom;
+  if (atom->nmax > facet_nmax) {
+    facet_nmax = atom->nmax;
+    memory->destroy(facet_limit);
+    memory->create(facet_limit, facet_nmax, 2 * maxbond, "dem/flatjoint:facet_limit");
+  }
+  const int nlocal = atom->nlocal;
+  double **x = atom->x;
+  const double *radius = atom->radius;
+  std::vector<double> angle(maxbond), limit(maxbond);
+  std::vector<int> order(maxbond);
+  for (int i = 0; i < nlocal; i++) {
+    double *row = facet_limit[i];
+    for (int m = 0; m < 2 * maxbond; m++) row[m] = 0.0;
+    int nb = 0;
+    for (int m = 0; m < atom->num_bond[i]; m++) {
+      if (atom->bond_type[i][m] <= 0) continue;
+      int j = atom->map(atom->bond_atom[i][m]);
+      if (j < 0) continue;
+      j = domain->closest_image(i, j);
+      const double dx = x[j][0] - x[i][0], dy = x[j][1] - x[i][1];
+      const double L = std::sqrt(dx * dx + dy * dy);
+      const double ri = radius[i], rj = radius[j];
+      angle[nb] = std::atan2(dy, dx);
+      limit[nb] = (ri + 0.5 * (L - ri - rj)) / (ri < rj ? ri : rj);    // d / min(r): times tan below
+      row[2 * nb] = static_cast<double>(atom->bond_atom[i][m]);
+      order[nb] = nb;
+      nb++;
+    }
+    // the joints in angular order (a handful per disk: insertion sort)
+    for (int p = 1; p < nb; p++)
+      for (int q = p; q > 0 && angle[order[q]] < angle[order[q - 1]]; q--) std::swap(order[q], order[q - 1]);
+    for (int p = 0; p < nb; p++) {
+      const int k = order[p];
+      double gap = 2.0 * M_PI;    // a lone joint: nothing to overlap
+      if (nb > 1) {
+        const double prev = angle[k] - angle[order[(p + nb - 1) % nb]];
+        const double next = angle[order[(p + 1) % nb]] - angle[k];
+        gap = std::fmin(prev < 0.0 ? prev + 2.0 * M_PI : prev, next < 0.0 ? next + 2.0 * M_PI : next);
+      }
+      row[2 * k + 1] = 0.5 * gap >= 0.5 * M_PI - 1e-12 ? HUGE_VAL : limit[k] * std::tan(0.5 * gap);
+    }
+  }
+  comm->forward_comm_array(2 * maxbond, facet_limit);
+}
+
+double BondDemFlatJoint::side_limit(int i, tagint partner) const
+{
+  if (!facet_limit || i >= facet_nmax) return HUGE_VAL;
+  const double *row = facet_limit[i];
+  const double p = static_cast<double>(partner);
+  for (int m = 0; m < atom->bond_per_atom; m++)
+    if (row[2 * m] == p) return row[2 * m + 1];
+  return HUGE_VAL;
 }
 
 void BondDemFlatJoint::check_coeffs(const double *v)
@@ -117,6 +208,10 @@ int BondDemFlatJoint::draw_kind(tagint a, tagint b, int type) const
 void BondDemFlatJoint::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
+  // new joints get their lambda as a run starts (create_bonds and read_data come between runs);
+  // every rank takes part in the communication, with atoms or without
+  const bool reduce = lambda_max && update->setupflag;
+  if (reduce) facet_limits();
   if (atom->nmax == 0) return;    // no per-atom arrays yet
 
   // everything the loop reads goes into locals: the calls in its rare branches (a break, a
@@ -134,38 +229,45 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
   // the forces a run's setup recomputes at unchanged positions must not increment the state
   const double inc = update->setupflag ? 0.0 : update->dt;
   const int nseg_ = nseg;
-  const int ns = nstate();
+  const int ncold = nstate() - NHOT;    // tau[1..N-1], then the N bonded flags
   const TypeCoeffs *tcs = type_coeffs.data();
   // divisions are the slow part of this loop: the per-joint constants of N once
   const double inv_nseg = 1.0 / nseg_;
-  const double xi2_sum = nseg_ * (nseg_ * nseg_ - 1) / 12.0;    // sum of (xi_e / w)^2
+  // an intact joint's bending inertia per R^3, sum of (xi_e)^2 w / R^3 = (8 / N^3) N (N^2 - 1) / 12,
+  // and its outermost segment centre per R, 1 - 1/N
+  const double bend = 8.0 * inv_nseg * inv_nseg * inv_nseg * (nseg_ * (nseg_ * nseg_ - 1) / 12.0);
+  const double edge = 1.0 - inv_nseg;
   int ndeleted = 0;
   double r0max = r0_max;
 
   double *sv = state->bond_values(bondlist, nbondlist);
+  double *cv = state->cold_values();
   unsigned char *fresh = state->fresh_data();
   const unsigned char *flip = state->flip_data();
   BondChunk chunk;
   for (int first = 0; first < nbondlist; first += BondChunk::kSize) {
-    chunk.fill(bondlist, flip, x, first, nbondlist);
+    chunk.fill(bondlist, flip, x, v, omega, first, nbondlist);
     for (int k = 0; k < chunk.count; k++) {
       const int n = first + k;
       const int type = bondlist[n][2];
       if (type <= 0) continue;
       const int i1 = bondlist[n][0], i2 = bondlist[n][1];
       const TypeCoeffs &c = tcs[type];
-      double *s = sv + static_cast<size_t>(n) * ns;
-      double *tau = s + SEG;
-      double *bonded = s + SEG + nseg_;
+      double *s = sv + static_cast<size_t>(n) * NHOT;
+      double *cold = cv + static_cast<size_t>(n) * ncold;
       // in atom-ID order: ranks holding either copy then get identical numbers
       const int a = chunk.a[k], b = chunk.b[k];
       const double dx = chunk.dx[k], dy = chunk.dy[k];
       const double L = chunk.L[k];
       if (fresh[n]) {
-        for (int k = 0; k < ns; k++) s[k] = 0.0;
+        for (int q = 0; q < NHOT; q++) s[q] = 0.0;
+        for (int q = 0; q < ncold; q++) cold[q] = 0.0;
         s[L0] = L;    // the facets meet (or, gapped, stand g apart) as the joint is found
         const int kind = draw_kind(tag[a], tag[b], type);
         s[KIND] = kind == BONDED ? INTACT : kind;
+        double lambda = c.lambda;
+        if (reduce) lambda = std::fmin(lambda, std::fmin(side_limit(a, tag[b]), side_limit(b, tag[a])));
+        s[LAM] = lambda;
         fresh[n] = 0;
       }
       if (s[L0] > r0max) r0max = s[L0];
@@ -174,12 +276,11 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
       const double tx = -ny, ty = nx;
       const double ra = radius[a], rb = radius[b];
       const double la = ra + 0.5 * (L - ra - rb), lb = L - la;
-      const double R = c.lambda * (ra < rb ? ra : rb);
-      const double w = 2.0 * R * inv_nseg;    // segment length; area w x 1 m
+      const double R = s[LAM] * (ra < rb ? ra : rb);
 
-      const double dvx = v[3 * b + 0] - v[3 * a + 0], dvy = v[3 * b + 1] - v[3 * a + 1];
-      const double vs = dvx * tx + dvy * ty - omega[3 * a + 2] * la - omega[3 * b + 2] * lb;
-      const double theta = s[THETA] + (omega[3 * b + 2] - omega[3 * a + 2]) * inc;
+      const double dvx = chunk.dvx[k], dvy = chunk.dvy[k], wa = chunk.wa[k], wb = chunk.wb[k];
+      const double vs = dvx * tx + dvy * ty - wa * la - wb * lb;
+      const double theta = s[THETA] + (wb - wa) * inc;
       const double us = s[US] + vs * inc;
       s[THETA] = theta;
       s[US] = us;
@@ -213,55 +314,29 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
         // joint was made), so the sums have closed forms (sum xi_e = 0, sum xi_e^2 = w^2 N (N^2 -
         // 1) / 12), and the segment under the most tension is the one nearest to breaking in
         // either mode (Eq. 3.8: tension lowers the shear strength)
-        const double t = tau[0] + dtau;
-        const double sig_max = c.kn * (gc + std::fabs(theta) * (R - 0.5 * w));
+        const double t = s[SEG] + dtau;
+        const double sig_max = c.kn * (gc + std::fabs(theta) * R * edge);
         if (sig_max < c.sigma_b && std::fabs(t) < c.c_b - sig_max * c.tan_phi_b) {
-          tau[0] = t;
+          s[SEG] = t;
           fn = c.kn * gc * 2.0 * R;
           fs = t * 2.0 * R;
-          mom = -c.kn * theta * w * w * w * xi2_sum;
+          mom = -c.kn * theta * R * R * R * bend;
           summed = true;
         } else {
           // a segment breaks this step: from here on each segment keeps its own values
-          for (int e = 0; e < nseg_; e++) {
-            tau[e] = tau[0];
-            bonded[e] = 1.0;
-          }
+          for (int e = 1; e < nseg_; e++) cold[e - 1] = s[SEG];
+          for (int e = 0; e < nseg_; e++) cold[nseg_ - 1 + e] = 1.0;
           s[KIND] = BONDED;
         }
       }
       if (!summed) {
-        for (int e = 0; e < nseg_; e++) {
-          const double xi = -R + (e + 0.5) * w;
-          const double g = gc - theta * xi;
-          const double closed = g < 0.0 ? c.kn * g : 0.0;    // unbonded: compression only
-          double sig = bonded[e] != 0.0 ? c.kn * g : closed;
-          int mode = 0;
-          if (bonded[e] != 0.0 && sig >= c.sigma_b) {    // step 1: tension break
-            bonded[e] = 0.0;
-            mode = 1;
-            sig = closed;
-          }
-          double t = tau[e] + dtau;    // step 2: trial shear stress
-          double recorded = t;         // a shear break records the stress that broke it
-          if (bonded[e] != 0.0) {
-            if (std::fabs(t) >= c.c_b - sig * c.tan_phi_b) {    // Eq. 3.8: shear break
-              bonded[e] = 0.0;
-              mode = 2;
-              t = 0.0;
-            }
-          } else {
-            const double limit = sig < 0.0 ? -c.mu * sig : 0.0;    // Eq. 3.7: slip
-            if (std::fabs(t) > limit) t = std::copysign(limit, t);
-          }
-          tau[e] = t;
-          if (mode && a < nlocal)
-            state->record_break(now(), x[3 * a + 0] + la * nx + xi * tx,
-                                x[3 * a + 1] + la * ny + xi * ty, mode, tag[a], tag[b], sig, recorded, e);
-          fn += sig * w;    // step 3
-          fs += t * w;
-          mom += sig * w * xi;
-        }
+        // where the joint's centre is, for the break records (by the rank owning the lower ID)
+        const Place place{tag[a], tag[b], x[3 * a + 0] + la * nx, x[3 * a + 1] + la * ny, tx, ty, a < nlocal};
+        double out[3];
+        segment_law(s, cold, c, gc, theta, R, 2.0 * R * inv_nseg, dtau, place, out);
+        fn = out[0];
+        fs = out[1];
+        mom = out[2];
       }
 
       const double fbx = -fn * nx + fs * tx, fby = -fn * ny + fs * ty;
@@ -282,6 +357,55 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
   count_removed(ndeleted);
 }
 
+void BondDemFlatJoint::segment_law(double *s, double *cold, const TypeCoeffs &c, double gc, double theta,
+                                   double R, double w, double dtau, const Place &place, double out[3])
+{
+  // seed 3.5.2's steps 1-3 segment by segment, for a joint with a broken segment or none bonded
+  // (kept out of the bond loop: its registers then stay with the intact joints' closed form)
+  double tau[kMaxSegments], bonded[kMaxSegments];
+  tau[0] = s[SEG];
+  for (int e = 1; e < nseg; e++) tau[e] = cold[e - 1];
+  for (int e = 0; e < nseg; e++) bonded[e] = cold[nseg - 1 + e];
+  double fn = 0.0, fs = 0.0, mom = 0.0;
+  for (int e = 0; e < nseg; e++) {
+    const double xi = -R + (e + 0.5) * w;
+    const double g = gc - theta * xi;
+    const double closed = g < 0.0 ? c.kn * g : 0.0;    // unbonded: compression only
+    double sig = bonded[e] != 0.0 ? c.kn * g : closed;
+    int mode = 0;
+    if (bonded[e] != 0.0 && sig >= c.sigma_b) {    // step 1: tension break
+      bonded[e] = 0.0;
+      mode = 1;
+      sig = closed;
+    }
+    double t = tau[e] + dtau;    // step 2: trial shear stress
+    double recorded = t;         // a shear break records the stress that broke it
+    if (bonded[e] != 0.0) {
+      if (std::fabs(t) >= c.c_b - sig * c.tan_phi_b) {    // Eq. 3.8: shear break
+        bonded[e] = 0.0;
+        mode = 2;
+        t = 0.0;
+      }
+    } else {
+      const double limit = sig < 0.0 ? -c.mu * sig : 0.0;    // Eq. 3.7: slip
+      if (std::fabs(t) > limit) t = std::copysign(limit, t);
+    }
+    tau[e] = t;
+    if (mode && place.record)
+      state->record_break(now(), place.x + xi * place.tx, place.y + xi * place.ty, mode, place.a,
+                          place.b, sig, recorded, e);
+    fn += sig * w;    // step 3
+    fs += t * w;
+    mom += sig * w * xi;
+  }
+  s[SEG] = tau[0];
+  for (int e = 1; e < nseg; e++) cold[e - 1] = tau[e];
+  for (int e = 0; e < nseg; e++) cold[nseg - 1 + e] = bonded[e];
+  out[0] = fn;
+  out[1] = fs;
+  out[2] = mom;
+}
+
 double BondDemFlatJoint::single(int type, double rsq, int i, int j, double &fforce)
 {
   // the normal force from the segments' gaps (for compute bond/local): fforce is F / r
@@ -294,7 +418,7 @@ double BondDemFlatJoint::single(int type, double rsq, int i, int j, double &ffor
   if (k < 0) return 0.0;
   const double *s = state->values(loc, k);
   const double L = std::sqrt(rsq);
-  const double R = coeffs[LAMBDA][type] * std::fmin(atom->radius[i], atom->radius[j]);
+  const double R = s[LAM] * std::fmin(atom->radius[i], atom->radius[j]);
   const double w = 2.0 * R / nseg;
   const double gc = (L - s[L0]) + (s[KIND] == GAPPED ? coeffs[GAP][type] : 0.0);
   double fn = 0.0;

@@ -10,29 +10,42 @@ namespace LAMMPS_NS {
 class BondDemFlatJoint : public BondDem {
  public:
   BondDemFlatJoint(class LAMMPS *);
+  ~BondDemFlatJoint() override;
   void compute(int, int) override;
   void init_style() override;
   double single(int, double, int, int, double &) override;
 
   static constexpr int kMaxSegments = 16;
   // state per bond: reference distance L0 (m), relative rotation theta (rad), accumulated shear
-  // displacement us (m), kind, then per segment its shear stress tau (Pa) and whether it is
-  // bonded (1/0). Kinds: 1 bonded (some segment broken: the segments' values hold), 2 gapped,
-  // 3 slit, 4 intact (bonded, no segment broken yet: tau[0] is every segment's shear stress and
-  // the other per-segment values are not kept, so the bond loop reads 5 doubles, not 4 + 2N)
-  enum { L0 = 0, THETA = 1, US = 2, KIND = 3, SEG = 4 };
+  // displacement us (m), kind, the joint's radius multiplier lambda, then per segment its shear
+  // stress tau (Pa) and whether it is bonded (1/0). Kinds: 1 bonded (some segment broken: the
+  // segments' values hold), 2 gapped, 3 slit, 4 intact (bonded, no segment broken yet: tau[0] is
+  // every segment's shear stress and the other per-segment values are not kept, so the bond
+  // loop reads 6 doubles, not 5 + 2N). The first NHOT values (up to tau[0]) are the ones read
+  // every step; the state fix keeps the rest (tau[1..N-1], the bonded flags) apart.
+  enum { L0 = 0, THETA = 1, US = 2, KIND = 3, LAM = 4, SEG = 5, NHOT = 6 };
   enum { BONDED = 1, GAPPED = 2, SLIT = 3, INTACT = 4 };
   // coefficients per bond type, in bond_coeff order
   enum { KN, KS, LAMBDA, MU, GAP, PHI_B, PHI_G, SEED, SIGMA_B, COH_B, PHI_BOND, NCOEFF };
 
  protected:
   int nseg;    // segments per joint (bond_style setting `segments N`)
+  // bond_style setting `lambda fixed|max`: the coefficient lambda is every joint's, or the most a
+  // joint gets, reduced at its creation to keep the micro-structure valid (Figure 3.9)
+  bool lambda_max;
+  // per atom (owned and ghost): partner ID and the largest lambda this disk's side allows, for
+  // each of its joints (see facet_limits); filled in a run's setup when lambda_max is set
+  double **facet_limit;
+  int facet_nmax;
+  void facet_limits();
+  double side_limit(int i, tagint partner) const;
   // per bond type, read by the bond loop (filled in init_style)
   struct TypeCoeffs {
     double kn, ks, lambda, mu, gap, sigma_b, c_b, tan_phi_b;
   };
   std::vector<TypeCoeffs> type_coeffs;
   int nstate() const override { return SEG + 2 * nseg; }
+  int nstate_hot() const override { return NHOT; }
   bool contact_in_parallel() const override { return false; }
   std::string record_columns() const override;
   int setting(int narg, char **arg, int iarg) override;
@@ -40,6 +53,17 @@ class BondDemFlatJoint : public BondDem {
   void write_settings(FILE *) override;
   void read_settings(FILE *) override;
   int draw_kind(tagint a, tagint b, int type) const;
+  // a joint's atom IDs, centre and tangent, and whether this rank records its breaks
+  struct Place {
+    tagint a, b;
+    double x, y, tx, ty;
+    bool record;
+  };
+  // the per-segment law for a joint not intact (hot and cold state, segment length w): its Fn,
+  // Fs, M into out
+  __attribute__((noinline)) void segment_law(double *s, double *cold, const TypeCoeffs &c, double gc,
+                                             double theta, double R, double w, double dtau,
+                                             const Place &place, double out[3]);
 };
 
 }    // namespace LAMMPS_NS

@@ -1,4 +1,9 @@
-/* dempipe: linear parallel bond (Potyondy & Cundall 2004; seed 3.2.3.2), 2D, unit thickness.
+/* dempipe: linear parallel bond model (Potyondy & Cundall 2004; seed 3.2.3.2), 2D, unit thickness.
+
+   As PFC's linear parallel bond model, one entry carries both of a bonded pair's interfaces: the
+   linear contact (PFC's linear model, the material's contact) and the finite-size bond beside it.
+   The pair style skips bonded pairs (special_bonds lj 0 1 1 coul 1 1 1) and takes the contact
+   over when the bond breaks (its neighbour list is told at once, not at the next rebuild).
 
    Per bond (disks a, b; a the lower atom ID): radius R = lambda min(r_a, r_b), area A = 2 R t,
    moment of inertia I = (2R)^3 t / 12 (t = 1 m). With n the unit vector a->b, t = z x n, L the
@@ -12,16 +17,21 @@
    (no increment in the force call of a run's setup, which sees unchanged positions).
    Force on b: -Fn n + Fs t, torque on b: -l_b Fs + M; equal and opposite force on a, torque
    -l_a Fs - M. Optional dashpots gamma_n, gamma_s add -gamma Vn, -gamma Vs (not stored).
+   The contact, while the disks overlap by delta = r_a + r_b - L > 0 (the pair style's hooke,
+   linear_history and coeff_restitution damping, written for 2D):
+     normal         Fc = k_c delta - c Vn              (on b along n; c = d sqrt(m_eff k_c), d from
+                                                        the restitution e: -2 ln e / sqrt(pi^2 + ln^2 e))
+     shear          Ec += -k_t Vs dt, Ft = Ec - x_t c Vs, |Ft| <= mu |Fc| (Coulomb: Ec follows)
    It breaks (PFC's maximum-stress rule) when
      sigma = Fn / A + |M| R / I >= sigma_c                         (tension), or else
      tau   = |Fs| / A >= c + sigma_n tan(phi), sigma_n = -Fn / A   (shear, Mohr-Coulomb),
-   and is then removed from both atoms' bond lists. It acts in parallel with the pair style's
-   contact, which must see bonded pairs (special_bonds lj 1 1 1 coul 1 1 1), as in PFC.
+   and is then removed from both atoms' bond lists; that step's contact force still acts.
 
    bond_style dem/parallel [record FILE]
-   bond_coeff T kn_bar ks_bar lambda sigma_c cohesion phi_deg gamma_n gamma_s
+   bond_coeff T kn_bar ks_bar lambda sigma_c cohesion phi_deg gamma_n gamma_s k_c k_t mu e x_t
      kn_bar, ks_bar in Pa/m (stiffness per area), sigma_c and cohesion in Pa, phi in degrees,
-     gamma_n, gamma_s in N s/m. */
+     gamma_n, gamma_s in N s/m; the contact's k_c, k_t in N/m, friction mu, restitution e (0 < e
+     <= 1) and tangential damping x_t as a fraction of the normal (the pair_coeff's values). */
 #include "bond_dem_parallel.h"
 
 #include "atom.h"
@@ -37,23 +47,36 @@ using namespace LAMMPS_NS;
 
 BondDemParallel::BondDemParallel(LAMMPS *lmp) :
     BondDem(lmp, "dem/parallel", "DEMPIPE_PARALLEL_STATE",
-            {"kn_bar", "ks_bar", "lambda", "sigma_c", "cohesion", "phi_deg", "gamma_n", "gamma_s"})
+            {"kn_bar", "ks_bar", "lambda", "sigma_c", "cohesion", "phi_deg", "gamma_n", "gamma_s",
+             "k_contact", "kt_contact", "mu_contact", "e_contact", "xt_contact"})
 {
 }
 
 void BondDemParallel::init_style()
 {
   BondDem::init_style();
+  if (!atom->rmass_flag) error->all(FLERR, "bond_style dem/parallel needs per-atom masses (rmass)");
   type_coeffs.assign(atom->nbondtypes + 1, TypeCoeffs{});
   for (int t = 1; t <= atom->nbondtypes; t++)
     type_coeffs[t] = {2.0 * coeffs[KN][t],      2.0 * coeffs[KS][t],     coeffs[KN][t] * 8.0 / 12.0,
                       coeffs[LAMBDA][t],        coeffs[SIGMA_C][t],      coeffs[COHESION][t],
-                      std::tan(coeffs[PHI][t] * M_PI / 180.0), coeffs[GAMMA_N][t], coeffs[GAMMA_S][t]};
+                      std::tan(coeffs[PHI][t] * M_PI / 180.0), coeffs[GAMMA_N][t], coeffs[GAMMA_S][t],
+                      coeffs[K_C][t],           coeffs[KT_C][t],         coeffs[MU_C][t],
+                      coeffs[XT_C][t],          restitution_damping(coeffs[E_C][t])};
 }
 
 std::string BondDemParallel::record_columns() const
 {
   return "time_s x_m y_m mode(1=tension,2=shear) id_a id_b sigma_Pa tau_Pa sigma_n_Pa";
+}
+
+double BondDemParallel::restitution_damping(double e)
+{
+  // the linear spring-dashpot's damping for restitution e, per sqrt(m_eff k) (as LAMMPS's
+  // coeff_restitution damping gives a hooke contact)
+  if (e >= 1.0) return 0.0;
+  const double ln_e = std::log(e);
+  return -2.0 * ln_e / std::sqrt(M_PI * M_PI + ln_e * ln_e);
 }
 
 void BondDemParallel::check_coeffs(const double *v)
@@ -63,6 +86,8 @@ void BondDemParallel::check_coeffs(const double *v)
   if (v[KN] <= 0.0 || v[KS] <= 0.0 || v[LAMBDA] <= 0.0)
     error->all(FLERR, "bond_coeff dem/parallel: kn_bar, ks_bar and lambda must be > 0");
   if (v[PHI] >= 90.0) error->all(FLERR, "bond_coeff dem/parallel: phi_deg = {} must be < 90", v[PHI]);
+  if (v[E_C] <= 0.0 || v[E_C] > 1.0)
+    error->all(FLERR, "bond_coeff dem/parallel: e_contact = {} must be in (0, 1]", v[E_C]);
 }
 
 void BondDemParallel::compute(int eflag, int vflag)
@@ -76,7 +101,7 @@ void BondDemParallel::compute(int eflag, int vflag)
   // one load per value instead of a row pointer and then the value
   double *const x = atom->x[0], *const v = atom->v[0], *const omega = atom->omega[0];
   double *const f = atom->f[0], *const torque = atom->torque[0];
-  const double *radius = atom->radius;
+  const double *radius = atom->radius, *rmass = atom->rmass;
   const tagint *tag = atom->tag;
   int **bondlist = neighbor->bondlist;
   const int nbondlist = neighbor->nbondlist;
@@ -93,7 +118,7 @@ void BondDemParallel::compute(int eflag, int vflag)
   const unsigned char *flip = state->flip_data();
   BondChunk chunk;
   for (int first = 0; first < nbondlist; first += BondChunk::kSize) {
-    chunk.fill(bondlist, flip, x, first, nbondlist);
+    chunk.fill(bondlist, flip, x, v, omega, first, nbondlist);
     for (int k = 0; k < chunk.count; k++) {
       const int n = first + k;
       const int type = bondlist[n][2];
@@ -118,13 +143,32 @@ void BondDemParallel::compute(int eflag, int vflag)
 
       const double R = c.lambda * (ra < rb ? ra : rb);
 
-      const double dvx = v[3 * b + 0] - v[3 * a + 0], dvy = v[3 * b + 1] - v[3 * a + 1];
+      const double dvx = chunk.dvx[k], dvy = chunk.dvy[k], wa = chunk.wa[k], wb = chunk.wb[k];
       const double vn = dvx * nx + dvy * ny;
-      const double vs = dvx * tx + dvy * ty - omega[3 * a + 2] * la - omega[3 * b + 2] * lb;
+      const double vs = dvx * tx + dvy * ty - wa * la - wb * lb;
+
+      // the contact: while the disks overlap (its force also acts in a step the bond breaks)
+      double fcn = 0.0, fct = 0.0;    // on b, along n (push apart: positive) and t
+      const double delta = ra + rb - L;
+      if (delta > 0.0) {
+        const double meff = rmass[a] * rmass[b] / (rmass[a] + rmass[b]);
+        const double damp = c.damp_c * std::sqrt(meff * c.k_c);
+        fcn = c.k_c * delta - damp * vn;
+        double ec = s[EC] - c.kt_c * vs * inc;
+        fct = ec - c.xt_c * damp * vs;
+        const double limit = c.mu_c * std::fabs(fcn);
+        if (std::fabs(fct) > limit) {    // sliding: the elastic part follows the Coulomb limit
+          fct = std::copysign(limit, fct);
+          ec = fct + c.xt_c * damp * vs;
+        }
+        s[EC] = ec;
+      } else {
+        s[EC] = 0.0;
+      }
 
       const double fn = c.kn_area * R * (L - s[R0]);    // tension positive
       const double fs = s[FS] - c.ks_area * R * vs * inc;
-      const double mom = s[MOM] - c.kn_inertia * R * R * R * (omega[3 * b + 2] - omega[3 * a + 2]) * inc;
+      const double mom = s[MOM] - c.kn_inertia * R * R * R * (wb - wa) * inc;
       s[FS] = fs;
       s[MOM] = mom;
 
@@ -139,6 +183,8 @@ void BondDemParallel::compute(int eflag, int vflag)
       else if (shear >= c.cohesion * R - 0.5 * fn * c.tan_phi)    // (c + sigma_n tan phi) R
         mode = 2;
 
+      // along n and t on b: the contact, and the bond unless it broke now
+      double fnn = fcn, fsn = fct, mb = 0.0;
       if (mode) {
         if (a < nlocal) {
           // one record per bond: by the rank that owns the lower-ID atom
@@ -150,14 +196,14 @@ void BondDemParallel::compute(int eflag, int vflag)
         bondlist[n][2] = 0;
         remove_bond(i1, i2);
         state->forget(n);
-        continue;
+      } else {
+        fsn += fs - c.gamma_s * vs;
+        fnn += -fn - c.gamma_n * vn;
+        mb = mom;
       }
-
-      const double fsn = fs - c.gamma_s * vs;
-      const double fnn = -fn - c.gamma_n * vn;    // along n, on b
       const double fbx = fnn * nx + fsn * tx, fby = fnn * ny + fsn * ty;
-      const double tq_b = -lb * fsn + mom;
-      const double tq_a = -la * fsn - mom;
+      const double tq_b = -lb * fsn + mb;
+      const double tq_a = -la * fsn - mb;
 
       if (newton_bond || b < nlocal) {
         f[3 * b + 0] += fbx;
@@ -172,7 +218,7 @@ void BondDemParallel::compute(int eflag, int vflag)
 
       if (evflag) {
         double ebond = 0.0;
-        if (eflag) {
+        if (eflag && !mode) {
           const double ka = c.kn_area * R, kb = c.ks_area * R, ki = c.kn_inertia * R * R * R;
           ebond = 0.5 * fn * fn / ka + 0.5 * fs * fs / kb + 0.5 * mom * mom / ki;
         }
@@ -199,7 +245,8 @@ double BondDemParallel::single(int type, double rsq, int i, int j, double &fforc
   const double L = std::sqrt(rsq);
   const double R = coeffs[LAMBDA][type] * std::fmin(atom->radius[i], atom->radius[j]);
   const double fn = coeffs[KN][type] * 2.0 * R * (L - s[R0]);
-  fforce = -fn / L;
+  const double delta = atom->radius[i] + atom->radius[j] - L;    // the contact's overlap
+  fforce = (-fn + (delta > 0.0 ? coeffs[K_C][type] * delta : 0.0)) / L;
   return 0.5 * fn * fn / (coeffs[KN][type] * 2.0 * R);
 }
 

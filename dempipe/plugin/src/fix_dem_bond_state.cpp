@@ -23,9 +23,12 @@ FixDemBondState::FixDemBondState(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), store(nullptr), dirty(false), list_valid(false), list_ncalls(-1),
     list_ptr(nullptr), list_n(-1), file_started(false)
 {
-  if (narg != 4) error->all(FLERR, "fix dem/bond/state: expected one argument, NVALUES");
+  if (narg != 4 && narg != 5) error->all(FLERR, "fix dem/bond/state: expected NVALUES [NHOT]");
   nvalues = utils::inumeric(FLERR, arg[3], false, lmp);
   if (nvalues < 1) error->all(FLERR, "fix dem/bond/state: NVALUES must be >= 1");
+  nhot = narg == 5 ? utils::inumeric(FLERR, arg[4], false, lmp) : nvalues;
+  if (nhot < 1 || nhot > nvalues) error->all(FLERR, "fix dem/bond/state: NHOT must be 1 to NVALUES");
+  ncold = nvalues - nhot;
   if (atom->molecular != 1 || atom->bond_per_atom < 1)
     error->all(FLERR, "fix dem/bond/state needs bonds (atom style with bonds, bond/per/atom >= 1)");
   maxbond = atom->bond_per_atom;
@@ -261,7 +264,7 @@ double *FixDemBondState::bond_values(int **bondlist, int nbondlist)
     gather(bondlist, nbondlist);
   }
   dirty = true;    // the caller updates them
-  return bvalues.data();
+  return bhot.data();
 }
 
 void FixDemBondState::gather(int **bondlist, int nbondlist)
@@ -272,7 +275,8 @@ void FixDemBondState::gather(int **bondlist, int nbondlist)
   entries.resize(nbondlist);
   fresh_flags.assign(nbondlist, 0);
   flip_flags.assign(nbondlist, 0);
-  bvalues.assign(static_cast<size_t>(nbondlist) * nvalues, 0.0);
+  bhot.assign(static_cast<size_t>(nbondlist) * nhot, 0.0);
+  bcold.assign(static_cast<size_t>(nbondlist) * ncold, 0.0);
   for (int n = 0; n < nbondlist; n++) {
     Entry &e = entries[n];
     e.i1 = bondlist[n][0];
@@ -288,7 +292,9 @@ void FixDemBondState::gather(int **bondlist, int nbondlist)
       e.k1 = create(e.i1, e.t2);
       fresh_flags[n] = 1;
     } else {
-      std::memcpy(&bvalues[static_cast<size_t>(n) * nvalues], values(e.i1, e.k1), sizeof(double) * nvalues);
+      const double *v = values(e.i1, e.k1);
+      std::memcpy(&bhot[static_cast<size_t>(n) * nhot], v, sizeof(double) * nhot);
+      std::memcpy(&bcold[static_cast<size_t>(n) * ncold], v + nhot, sizeof(double) * ncold);
     }
     if (both && e.i2 < nlocal) {
       e.k2 = slot_of(e.i2, e.t1);
@@ -311,9 +317,13 @@ void FixDemBondState::scatter()
     if (!e.alive || fresh_flags[k]) continue;
     if (tag[e.i1] != e.t1 || (e.k2 >= 0 && tag[e.i2] != e.t2))
       error->one(FLERR, "fix dem/bond/state: bond list out of step with the atoms (bond {}-{})", e.t1, e.t2);
-    const double *v = &bvalues[static_cast<size_t>(k) * nvalues];
-    std::memcpy(values(e.i1, e.k1), v, sizeof(double) * nvalues);
-    if (e.k2 >= 0) std::memcpy(values(e.i2, e.k2), v, sizeof(double) * nvalues);
+    const double *hot = &bhot[static_cast<size_t>(k) * nhot];
+    const double *cold = &bcold[static_cast<size_t>(k) * ncold];
+    for (int copy = 0; copy < (e.k2 >= 0 ? 2 : 1); copy++) {
+      double *v = copy == 0 ? values(e.i1, e.k1) : values(e.i2, e.k2);
+      std::memcpy(v, hot, sizeof(double) * nhot);
+      std::memcpy(v + nhot, cold, sizeof(double) * ncold);
+    }
   }
 }
 

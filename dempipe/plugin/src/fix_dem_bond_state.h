@@ -42,9 +42,12 @@ class FixDemBondState : public Fix {
   // The state of the bond list's entries, contiguous and in list order: gathered from the atoms'
   // slots when the list was rebuilt, handed back to them (scatter) before atoms can move
   // (pre_exchange, the end of a run) and, as a second guard, at the first per-atom callback
-  // that moves data (exchange, sort, deletion) or writes it, and before single() reads it. Returns nvalues doubles per
-  // entry; fresh(n) says entry n's bond had no state yet (the bond style initialises it).
+  // that moves data (exchange, sort, deletion) or writes it, and before single() reads it.
+  // Returns the first NHOT values of each entry (nhot doubles per entry); cold_values() the
+  // rest (ncold per entry), which a bond loop reads only now and then: kept apart, they do not
+  // crowd the cache. fresh(n) says entry n's bond had no state yet (the bond style sets it).
   double *bond_values(int **bondlist, int nbondlist);
+  double *cold_values() { return bcold.data(); }
   // kept in compact arrays beside the entries: the bond loop reads them for every bond
   bool fresh(int n) const { return fresh_flags[n] != 0; }
   // entry n's second atom has the lower ID (the styles compute in atom-ID order)
@@ -75,6 +78,7 @@ class FixDemBondState : public Fix {
   void set_record_file(const std::string &path, const std::string &columns);
 
   int nvalues;    // doubles of state per bond
+  int nhot, ncold;    // the leading values read every step, the rest (nvalues = nhot + ncold)
   int maxbond;    // slots per atom
   int stride;     // 1 (partner ID) + nvalues
 
@@ -88,8 +92,8 @@ class FixDemBondState : public Fix {
   };
   std::vector<Entry> entries;
   std::vector<unsigned char> fresh_flags, flip_flags;
-  std::vector<double> bvalues;
-  bool dirty;          // bvalues newer than the atoms' slots
+  std::vector<double> bhot, bcold;
+  bool dirty;          // bhot, bcold newer than the atoms' slots
   bool list_valid;     // entries' atom indices still those of the atoms
   bigint list_ncalls;  // neighbor->ncalls when gathered
   int **list_ptr;
