@@ -256,3 +256,8 @@ def test_lambda_reduced_so_no_two_facets_of_a_disk_overlap(plugin, tmp_path, lam
     assert f[2, 1] == pytest.approx(-3 * KN * expected * r * u, rel=1e-6)
     assert abs(f[2, 0]) < 1e-6 * abs(f[2, 1])
     lmp.close()
+    log = (tmp_path / f"log.{lambda_mode}").read_text()
+    if lambda_mode == "max":  # the style says what it did
+        assert "lambda max: 3 joints installed, mean lambda 0.5774, 3 reduced" in log
+    else:
+        assert "lambda max" not in log

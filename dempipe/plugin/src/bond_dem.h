@@ -19,7 +19,7 @@ class FixDemBondState;
 // (a the lower ID), their separation and its length and inverse, relative velocity and spins.
 // Gathering the atoms' values in a loop of their own lets the CPU fetch many at once; the square
 // roots and divisions of a chunk run in another, which the compiler vectorises. Inside the force
-// loop each bond waited for its own (about a third of that loop's time).
+// loop each bond waited for its own (perf put about a fifth of that loop's time there).
 struct BondChunk {
   static constexpr int kSize = 64;
   int first, count;

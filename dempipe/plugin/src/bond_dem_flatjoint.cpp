@@ -212,10 +212,14 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
   // every rank takes part in the communication, with atoms or without
   const bool reduce = lambda_max && update->setupflag;
   if (reduce) facet_limits();
-  if (atom->nmax == 0) return;    // no per-atom arrays yet
+  if (atom->nmax == 0) {    // no per-atom arrays yet
+    const double none[3] = {0.0, 0.0, 0.0};
+    if (reduce) report_lambda(none);
+    return;
+  }
 
   // everything the loop reads goes into locals: the calls in its rare branches (a break, a
-  // record) would otherwise make the compiler reload members through `this` for every bond
+  // record) would otherwise make the compiler reload members through `this` for every bond;
   // per-atom 3-vectors through their contiguous blocks (as LAMMPS's OPENMP styles read them):
   // one load per value instead of a row pointer and then the value
   double *const x = atom->x[0], *const v = atom->v[0], *const omega = atom->omega[0];
@@ -238,6 +242,7 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
   const double bend = 8.0 * inv_nseg * inv_nseg * inv_nseg * (nseg_ * (nseg_ * nseg_ - 1) / 12.0);
   const double edge = 1.0 - inv_nseg;
   int ndeleted = 0;
+  double new_joints[3] = {0.0, 0.0, 0.0};    // joints installed now: count, sum of lambda, reduced
   double r0max = r0_max;
 
   double *sv = state->bond_values(bondlist, nbondlist);
@@ -268,6 +273,11 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
         double lambda = c.lambda;
         if (reduce) lambda = std::fmin(lambda, std::fmin(side_limit(a, tag[b]), side_limit(b, tag[a])));
         s[LAM] = lambda;
+        if (a < nlocal) {    // counted once, by the lower ID's owner
+          new_joints[0] += 1.0;
+          new_joints[1] += lambda;
+          new_joints[2] += lambda < c.lambda ? 1.0 : 0.0;
+        }
         fresh[n] = 0;
       }
       if (s[L0] > r0max) r0max = s[L0];
@@ -355,6 +365,17 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
   }
   r0_max = r0max;
   count_removed(ndeleted);
+  if (reduce) report_lambda(new_joints);
+}
+
+void BondDemFlatJoint::report_lambda(const double mine[3])
+{
+  // what the reduction did, in the log (called in a run's setup, on every rank)
+  double all[3];
+  MPI_Allreduce(mine, all, 3, MPI_DOUBLE, MPI_SUM, world);
+  if (comm->me == 0 && all[0] > 0.0)
+    utils::logmesg(lmp, "dem/flatjoint: lambda max: {:.0f} joints installed, mean lambda {:.4f}, {:.0f} "
+                   "reduced to keep their disks' facets apart\n", all[0], all[1] / all[0], all[2]);
 }
 
 void BondDemFlatJoint::segment_law(double *s, double *cold, const TypeCoeffs &c, double gc, double theta,

@@ -39,6 +39,8 @@ class BondDemFlatJoint : public BondDem {
   int facet_nmax;
   void facet_limits();
   double side_limit(int i, tagint partner) const;
+  // log the installed joints' count, mean lambda and how many were reduced (sums over ranks)
+  void report_lambda(const double mine[3]);
   // per bond type, read by the bond loop (filled in init_style)
   struct TypeCoeffs {
     double kn, ks, lambda, mu, gap, sigma_b, c_b, tan_phi_b;

@@ -96,7 +96,7 @@ void BondDemParallel::compute(int eflag, int vflag)
   if (atom->nmax == 0) return;    // no per-atom arrays yet
 
   // everything the loop reads goes into locals: the calls in its rare branches (a break) would
-  // otherwise make the compiler reload members through `this` for every bond
+  // otherwise make the compiler reload members through `this` for every bond;
   // per-atom 3-vectors through their contiguous blocks (as LAMMPS's OPENMP styles read them):
   // one load per value instead of a row pointer and then the value
   double *const x = atom->x[0], *const v = atom->v[0], *const omega = atom->omega[0];
