@@ -9,6 +9,7 @@
     log.runs[-1].breakdown      # {"Pair": s, "Neigh": s, "Comm": s, "Output": s, ...}, avg over ranks
     log.thermo                  # all runs' rows in one DataFrame, a `run` column first
     log.warnings, log.errors    # the text of each WARNING / ERROR line, in order
+    log.joint_lambda            # dem/flatjoint's `lambda max` reports: joints, mean_lambda, reduced
 
 Every ``run`` (and ``minimize``) prints a thermo header after its "Per MPI rank memory allocation"
 line and its rows until "Loop time of"; a later run may use another thermo style, so each run
@@ -35,6 +36,8 @@ _LOOP = re.compile(r"Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+
 _VERSION = re.compile(r"^LAMMPS \((.+)\)\s*$")
 _WALL = re.compile(r"^Total wall time: (\d+):(\d+):(\d+)")
 _SECTION = re.compile(r"^(\w+)\s*\|\s*\S*\s*\|\s*(\S+)\s*\|")  # "Pair | min | avg | max |..."
+# dempipe's plugin, as flat joints with `lambda max` are installed (Fig. 3.9)
+_LAMBDA = re.compile(r"^dem/flatjoint: lambda max: (\d+) joints installed, mean lambda (\S+), (\d+) reduced")
 
 
 @dataclass
@@ -61,6 +64,7 @@ class Log:
     warnings: list[str] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
     wall_time_s: Optional[float] = None
+    joint_lambda: list[dict] = field(default_factory=list)
 
     @property
     def thermo(self) -> pd.DataFrame:
@@ -98,6 +102,10 @@ def read_log(path: str | Path) -> Log:
             continue
         if text.startswith("ERROR"):
             log.errors.append(text.partition(":")[2].strip() or text)
+            continue
+        if m := _LAMBDA.match(text):
+            log.joint_lambda.append({"joints": int(m.group(1)), "mean_lambda": float(m.group(2)),
+                                     "reduced": int(m.group(3))})
             continue
         if log.version is None and (m := _VERSION.match(text)):
             log.version = m.group(1)

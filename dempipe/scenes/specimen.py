@@ -26,6 +26,7 @@ from ..components.packing import Packing, Relax
 from ..components.rock import Rock
 from ..components.timestep import bonded_rock_timestep, derive_timestep, disk_mass
 from ..errors import SimulationError
+from ..io.log import read_log
 from ..render import render
 from ..scenario import ScenarioBase
 from . import Prepared, RunOptions, Scene
@@ -222,6 +223,12 @@ class SpecimenScene(Scene):
         # the key of the deck that ran (the folder's), not of one rendered again from today's templates
         metrics = dict(json.loads(stats.read_text()), from_cache=False,
                        specimen_key=engine_key((run_dir / "in.lammps").read_text()))
+        if (run_dir / "log.lammps").exists():
+            # flat joints with lambda max (Fig. 3.9): what the installation's reduction did
+            reports = read_log(run_dir / "log.lammps").joint_lambda
+            if reports:
+                metrics.update(joint_lambda_mean=reports[0]["mean_lambda"],
+                               joints_lambda_reduced=reports[0]["reduced"])
         check_specimen(metrics)
         return metrics
 

@@ -55,3 +55,16 @@ def test_a_multi_style_run_is_counted_with_an_empty_table(tmp_path):
     multi, custom = read_log(f).runs
     assert multi.thermo.empty and multi.steps == 20 and multi.complete
     assert custom.thermo["Temp"].tolist() == [0.7, 0.72]
+
+
+def test_the_flat_joint_s_lambda_report(tmp_path):
+    f = tmp_path / "log.lammps"
+    f.write_text("LAMMPS (22 Jul 2025 - Update 4)\nrun 0 post no\n"
+                 "dem/flatjoint: lambda max: 1091 joints installed, mean lambda 0.6521, 1054 reduced to keep their "
+                 "disks' facets apart\n"
+                 "Per MPI rank memory allocation (min/avg/max) = 4.3 | 4.3 | 4.3 Mbytes\n"
+                 "   Step          Temp     \n         0   1.5\n"
+                 "Loop time of 0.0014 on 1 procs for 0 steps with 463 atoms\n")
+    log = read_log(f)
+    assert log.joint_lambda == [{"joints": 1091, "mean_lambda": 0.6521, "reduced": 1054}]
+    assert log.runs[0].thermo["Step"].tolist() == [0]

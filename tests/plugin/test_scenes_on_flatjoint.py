@@ -69,3 +69,18 @@ def test_cutting_runs_on_a_flat_joint_rock(tmp_path, cache_dir):
     assert m["mean_doc_m"] == pytest.approx(4e-4, rel=0.05)  # measured from the rough surface
     assert m["bonds_lost"] > 50 and m["removed_area_m2"] > 0
     assert m["mse_x_Pa"] > 0 and m["mean_fx_N_per_m"] < 0  # the rock resists the cutter's advance
+
+
+def test_lambda_max_is_reduced_at_installation_and_reported(tmp_path, cache_dir):
+    """seed Table 3-1, Fig. 3.9: lambda a maximum, reduced per joint so no two facets of a disk
+    overlap; the specimen's metrics say by how much (each facet gets at most half the angle to
+    its disk's next one: at ~4.7 joints per disk, lambda ~ tan(38 deg) = 0.79 at most)."""
+    data = tomllib.loads(builtin_materials()["medium-fj"].read_text())
+    data["name"], data["bond"]["radius_multiplier_mode"] = "medium-fj-lambda-max", "maximum"
+    (tmp_path / "lmax.toml").write_text(tomli_w.dumps(data))
+    run = execute("specimen", [f'material="{tmp_path / "lmax.toml"}"', *SMALL_LAB[1:3]],
+                  RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
+    m = run.metrics
+    assert 0.4 < m["joint_lambda_mean"] < 0.85
+    assert m["joints_lambda_reduced"] > 0.8 * m["bonds_installed"]
+    assert "lambda max" in (run.path / "in.lammps").read_text()
