@@ -11,7 +11,12 @@ disks x steps / LAMMPS's own loop time (setup excluded), best of the repeats. On
 the wall time says more about the neighbours than about the code, so the table also gives the
 rate per CPU second (loop time x LAMMPS's "% CPU use"), which the ratios are taken from. Usage:
 
-    python benchmarks/plugin_speed.py [SIDE] [STEPS] [RANKS] [REPEATS]   (defaults 174 2000 1 2)
+    python benchmarks/plugin_speed.py [SIDE] [STEPS] [RANKS] [REPEATS] [SQUEEZE]   (defaults 174 2000 1 2 -1e-4)
+
+SQUEEZE sets the disks' diameters to (1 + SQUEEZE) x the lattice spacing: the default leaves them a
+hair apart (no contact force at the start: bonded pairs as a generated specimen has them, shrunk so
+none overlaps), 1e-4 makes every neighbour overlap (bonded pairs as a loaded rock has them: the
+parallel bond then computes its contact for every bond, and the contacts push the lattice apart).
 
 Note on the pair work: in every deck the pair style skips bonded pairs (special_bonds lj 0): the
 bpm styles run with overlay/pair no, the flat joint replaces the contact while it exists, and
@@ -67,16 +72,16 @@ def lattice(side: int, seed: int = 1):
     return pos, pairs[keep] + 1, vel
 
 
-def write_lattice(path: Path, pos, bonds, vel, density: float) -> None:
+def write_lattice(path: Path, pos, bonds, vel, density: float, squeeze: float = -1e-4) -> None:
     lo, hi = pos.min(axis=0) - 4 * RADIUS, pos.max(axis=0) + 4 * RADIUS
     rho3 = density * math.pi * RADIUS**2 / (4 / 3 * math.pi * RADIUS**3)  # bpm/sphere stores a 3D density
     with open(path, "w") as fh:
         fh.write(f"lattice for benchmarks/plugin_speed.py\n\n{len(pos)} atoms\n1 atom types\n{len(bonds)} bonds\n1 bond types\n")
         fh.write("12 extra bond per atom\n60 extra special per atom\n\n")
         fh.write(f"{lo[0]:.17g} {hi[0]:.17g} xlo xhi\n{lo[1]:.17g} {hi[1]:.17g} ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # bpm/sphere\n\n")
-        # a hair under touching: no contact force at the start
+        # a hair under touching by default: no contact force at the start
         for k, (x, y) in enumerate(pos, 1):
-            fh.write(f"{k} 0 1 {2 * RADIUS * 0.9999:.17g} {rho3:.17g} {x:.17g} {y:.17g} 0\n")
+            fh.write(f"{k} 0 1 {2 * RADIUS * (1 + squeeze):.17g} {rho3:.17g} {x:.17g} {y:.17g} 0\n")
         fh.write("\nVelocities\n\n")
         for k, (vx, vy) in enumerate(vel, 1):
             fh.write(f"{k} {vx:.17g} {vy:.17g} 0 0 0 0\n")
@@ -127,6 +132,7 @@ def main(argv: list[str]) -> None:
     steps = int(argv[1]) if len(argv) > 1 else 2000
     ranks = int(argv[2]) if len(argv) > 2 else 1
     repeats = int(argv[3]) if len(argv) > 3 else 2
+    squeeze = float(argv[4]) if len(argv) > 4 else -1e-4
     material = load_material("medium")
     pos, bonds, vel = lattice(side)
     geom = BondGeometry(RADIUS, disk_mass(material.density, RADIUS), material.contact.damping_ratio)
@@ -139,7 +145,7 @@ def main(argv: list[str]) -> None:
     kr = max(c["k_rot_max"] for c in coeffs.values())
     dt = 0.15 * min(math.sqrt(m / k), math.sqrt(0.5 * m * RADIUS**2 / kr))
     work = Path(tempfile.mkdtemp(prefix="dempipe-plugin-speed-"))
-    write_lattice(work / "lattice.data", pos, bonds, vel, material.density)
+    write_lattice(work / "lattice.data", pos, bonds, vel, material.density, squeeze)
     rows = []
     # each model on the integrator the scenes give it (BondModel.integrator): nve/bpm/sphere
     # only for bpm/rotational, which needs the quaternions
@@ -162,7 +168,7 @@ def main(argv: list[str]) -> None:
             best[key] = row if key not in best or cpu < best[key][-1] else best[key]
     rows = [best[k] for k in runs]
     print(f"machine: {platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"{ranks} MPI rank(s), dt {dt:.4g} s")
+          f"{ranks} MPI rank(s), dt {dt:.4g} s, diameters (1 + {squeeze:g}) x spacing")
     print("| bond model | LAMMPS style | integrator | disks | bonds (start / end) | steps | loop time (s) | "
           "CPU time (s) | atom-steps per CPU s | rate / bpm/rotational's | rate / bpm/spring's |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")

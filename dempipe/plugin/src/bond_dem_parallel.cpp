@@ -62,7 +62,7 @@ void BondDemParallel::init_style()
                       coeffs[LAMBDA][t],        coeffs[SIGMA_C][t],      coeffs[COHESION][t],
                       std::tan(coeffs[PHI][t] * M_PI / 180.0), coeffs[GAMMA_N][t], coeffs[GAMMA_S][t],
                       coeffs[K_C][t],           coeffs[KT_C][t],         coeffs[MU_C][t],
-                      coeffs[XT_C][t],          restitution_damping(coeffs[E_C][t])};
+                      coeffs[XT_C][t],          restitution_damping(coeffs[E_C][t]) * std::sqrt(coeffs[K_C][t])};
 }
 
 std::string BondDemParallel::record_columns() const
@@ -109,7 +109,8 @@ void BondDemParallel::compute(int eflag, int vflag)
   const int newton_bond = force->newton_bond;
   const TypeCoeffs *tcs = type_coeffs.data();
   // the forces a run's setup recomputes at unchanged positions must not increment the state
-  const double inc = update->setupflag ? 0.0 : update->dt;
+  const bool setup = update->setupflag;
+  const double inc = setup ? 0.0 : update->dt;
   int nbroken = 0;
   double r0max = r0_max;
 
@@ -130,9 +131,15 @@ void BondDemParallel::compute(int eflag, int vflag)
       const int a = chunk.a[k], b = chunk.b[k];
       const double dx = chunk.dx[k], dy = chunk.dy[k];
       const double L = chunk.L[k];
-      if (fresh[n]) {
+      const bool is_fresh = fresh[n] != 0;
+      if (is_fresh) {
         s[R0] = L;    // the bond's reference state: as it is when first seen
         fresh[n] = 0;
+      }
+      if (setup || is_fresh) {
+        // the contact dashpot's mass term, once per run (masses change only between runs)
+        const double ma = rmass[a], mb = rmass[b];
+        s[SQRT_MEFF] = std::sqrt(ma * mb / (ma + mb));
       }
       if (s[R0] > r0max) r0max = s[R0];
       const double inv_L = chunk.inv_L[k];
@@ -151,8 +158,7 @@ void BondDemParallel::compute(int eflag, int vflag)
       double fcn = 0.0, fct = 0.0;    // on b, along n (push apart: positive) and t
       const double delta = ra + rb - L;
       if (delta > 0.0) {
-        const double meff = rmass[a] * rmass[b] / (rmass[a] + rmass[b]);
-        const double damp = c.damp_c * std::sqrt(meff * c.k_c);
+        const double damp = c.damp_sqrt_k * s[SQRT_MEFF];    // d sqrt(m_eff k_c)
         fcn = c.k_c * delta - damp * vn;
         double ec = s[EC] - c.kt_c * vs * inc;
         fct = ec - c.xt_c * damp * vs;
