@@ -83,7 +83,8 @@ class BondDem : public Bond {
   virtual int nstate() const = 0;
   virtual int nstate_hot() const { return nstate(); }
   // true: the pair contact acts on bonded disks too (special_bonds lj 1 1 1); false: the bond
-  // replaces the contact while it exists (special_bonds lj 0 1 1) and gives it back on deletion
+  // replaces the pair style's contact while it exists (special_bonds lj 0 1 1: the flat joint,
+  // and the parallel bond, which computes the contact itself) and gives it back on deletion
   virtual bool contact_in_parallel() const = 0;
   virtual std::string record_columns() const = 0;
   // a style's own keyword in settings(): number of words used, 0 if not its keyword
