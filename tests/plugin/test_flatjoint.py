@@ -122,6 +122,8 @@ def test_tensile_break_then_still_resists_rotation_in_compression(plugin, tmp_pa
     lmp.command("run 0 post yes")
     recs = read_breaks(tmp_path / "breaks.txt")
     assert sorted(r["segment"] for r in recs) == list(range(N)) and {r["mode"] for r in recs} == {1}
+    # each record holds the normal stress that broke its segment: at the strength, within a step
+    assert all(SIGMA_B <= r["sigma"] < SIGMA_B + 1.01 * KN * v * dt for r in recs)
     lmp.close()
 
 

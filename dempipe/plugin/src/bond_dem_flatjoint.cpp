@@ -393,6 +393,7 @@ void BondDemFlatJoint::segment_law(double *s, double *cold, const TypeCoeffs &c,
     const double g = gc - theta * xi;
     const double closed = g < 0.0 ? c.kn * g : 0.0;    // unbonded: compression only
     double sig = bonded[e] != 0.0 ? c.kn * g : closed;
+    const double sig_before = sig;    // a tension break records the stress that broke it
     int mode = 0;
     if (bonded[e] != 0.0 && sig >= c.sigma_b) {    // step 1: tension break
       bonded[e] = 0.0;
@@ -414,7 +415,7 @@ void BondDemFlatJoint::segment_law(double *s, double *cold, const TypeCoeffs &c,
     tau[e] = t;
     if (mode && place.record)
       state->record_break(now(), place.x + xi * place.tx, place.y + xi * place.ty, mode, place.a,
-                          place.b, sig, recorded, e);
+                          place.b, mode == 1 ? sig_before : sig, recorded, e);
     fn += sig * w;    // step 3
     fs += t * w;
     mom += sig * w * xi;
