@@ -213,3 +213,61 @@ def test_the_pair_style_takes_the_contact_over_when_the_bond_breaks(plugin, tmp_
     c = _contact_damping(r_a, r_b)
     assert c * v <= abs(f[1, 1]) < c * v + 4e9 * v * dt * 11
     lmp.close()
+
+
+def _rubbing_pair(plugin, log, bonded):
+    """Disks of 1 and 0.8 mm overlapping by 1e-8 m, disk 2 pressed in and slid past disk 1 while
+    both spin; bonded: a dem/parallel bond of negligible stiffness carries the contact (it
+    computes it itself); not bonded: the pair style's granular contact. Forces after 300 steps."""
+    from dempipe.engine import open_lammps
+
+    r_a, r_b = 1e-3, 0.8e-3
+    lmp = open_lammps(log=str(log))
+    bond = ("1e-20 1e-20 0.9 1e30 1e30 0 0 0 1e10 4e9 0.5 0.5 1.0" if bonded else None)
+    lines = f"""
+        units si
+        dimension 2
+        boundary f f p
+        atom_style bpm/sphere
+        comm_modify vel yes cutoff 0.01
+        newton on off
+        plugin load {plugin}
+        region box block -0.01 0.01 -0.01 0.01 -0.5 0.5
+        create_box 1 box bond/types 1 extra/bond/per/atom 4 extra/special/per/atom 10
+        create_atoms 1 single 0 0 0
+        create_atoms 1 single {r_a + r_b - 1e-8!r} 0 0
+        set atom 1 diameter {2 * r_a!r}
+        set atom 2 diameter {2 * r_b!r}
+        set group all density/disc 2500
+        set atom 1 omega 0 0 5.0
+        set atom 2 omega 0 0 -3.0
+        group b id 2
+        pair_style granular
+        pair_coeff * * hooke 1e10 0.5 tangential linear_history 4e9 1.0 0.5 damping coeff_restitution
+        special_bonds lj 0 1 1 coul 1 1 1
+        {"bond_style dem/parallel" if bonded else ""}
+        {"bond_coeff 1 " + bond if bonded else ""}
+        {"create_bonds single/bond 1 1 2" if bonded else ""}
+        fix 2d all enforce2d
+        fix move b move linear -1e-5 2e-4 0
+        timestep 1e-8
+        run 300 post no
+    """
+    for line in lines.strip().splitlines():
+        if line.strip():
+            lmp.command(line.strip())
+    f, t = forces(lmp)
+    lmp.close()
+    return f, t
+
+
+def test_the_bond_s_contact_is_the_pair_style_s(plugin, tmp_path):
+    """The same overlapping, sliding, spinning pair: the contact as dem/parallel computes it for
+    bonded disks and as LAMMPS's granular hooke / linear_history / coeff_restitution does for
+    unbonded ones agree (measured 1.4e-6 in force, 4.2e-6 in torque: the pair style takes the
+    spin's lever arms as the radii, the bond as the distances to the contact point, r - delta/2)."""
+    f_pair, t_pair = _rubbing_pair(plugin, tmp_path / "log.pair", bonded=False)
+    f_bond, t_bond = _rubbing_pair(plugin, tmp_path / "log.bond", bonded=True)
+    assert abs(f_pair[1, 0]) > 10 and abs(f_pair[1, 1]) > 1  # pressed and rubbing
+    np.testing.assert_allclose(f_bond, f_pair, rtol=2e-5, atol=1e-6 * np.abs(f_pair).max())
+    np.testing.assert_allclose(t_bond, t_pair, rtol=2e-5, atol=1e-6 * np.abs(t_pair).max())
