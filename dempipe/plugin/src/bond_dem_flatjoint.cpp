@@ -212,18 +212,17 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
   // every rank takes part in the communication, with atoms or without
   const bool reduce = lambda_max && update->setupflag;
   if (reduce) facet_limits();
-  if (atom->nmax == 0) {    // no per-atom arrays yet
-    const double none[3] = {0.0, 0.0, 0.0};
-    if (reduce) report_lambda(none);
-    return;
-  }
 
   // everything the loop reads goes into locals: the calls in its rare branches (a break, a
   // record) would otherwise make the compiler reload members through `this` for every bond;
   // per-atom 3-vectors through their contiguous blocks (as LAMMPS's OPENMP styles read them):
   // one load per value instead of a row pointer and then the value
-  double *const x = atom->x[0], *const v = atom->v[0], *const omega = atom->omega[0];
-  double *const f = atom->f[0], *const torque = atom->torque[0];
+  // (none yet on a rank without atoms: its bond list is empty, but it still takes part in the
+  // collective calls below)
+  const bool arrays = atom->nmax > 0;
+  double *const x = arrays ? atom->x[0] : nullptr, *const v = arrays ? atom->v[0] : nullptr;
+  double *const omega = arrays ? atom->omega[0] : nullptr;
+  double *const f = arrays ? atom->f[0] : nullptr, *const torque = arrays ? atom->torque[0] : nullptr;
   const double *radius = atom->radius;
   const tagint *tag = atom->tag;
   int **bondlist = neighbor->bondlist;

@@ -93,14 +93,17 @@ void BondDemParallel::check_coeffs(const double *v)
 void BondDemParallel::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
-  if (atom->nmax == 0) return;    // no per-atom arrays yet
 
   // everything the loop reads goes into locals: the calls in its rare branches (a break) would
   // otherwise make the compiler reload members through `this` for every bond;
   // per-atom 3-vectors through their contiguous blocks (as LAMMPS's OPENMP styles read them):
   // one load per value instead of a row pointer and then the value
-  double *const x = atom->x[0], *const v = atom->v[0], *const omega = atom->omega[0];
-  double *const f = atom->f[0], *const torque = atom->torque[0];
+  // (none yet on a rank without atoms: its bond list is empty, but it still takes part in the
+  // collective calls below)
+  const bool arrays = atom->nmax > 0;
+  double *const x = arrays ? atom->x[0] : nullptr, *const v = arrays ? atom->v[0] : nullptr;
+  double *const omega = arrays ? atom->omega[0] : nullptr;
+  double *const f = arrays ? atom->f[0] : nullptr, *const torque = arrays ? atom->torque[0] : nullptr;
   const double *radius = atom->radius, *rmass = atom->rmass;
   const tagint *tag = atom->tag;
   int **bondlist = neighbor->bondlist;
