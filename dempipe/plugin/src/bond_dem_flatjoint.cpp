@@ -19,11 +19,12 @@
    Force on b: -Fn n + Fs t, torque on b: -l_b Fs + M; on a the opposite force, torque -l_a Fs - M.
    The joint replaces the contact between its disks (special_bonds lj 0 1 1): it is deleted when
    the relative displacement of the facets (accumulated shear plus R |theta|, opening) exceeds
-   its diameter 2R,
-   and the disks then touch through the pair style again (seed 3.5.1, 3.5.2). Segment breaks and
-   deletions are recorded.
+   its diameter 2R, and the disks then touch through the pair style again, from the next step
+   (seed 3.5.1, 3.5.2). Segment breaks and deletions are recorded. With `lambda max` the
+   coefficient lambda is a maximum: each joint's own is reduced as it is installed so that no two
+   facets of a disk overlap (Table 3-1, Figure 3.9; see facet_limits).
 
-   bond_style dem/flatjoint segments N [record FILE]
+   bond_style dem/flatjoint segments N [lambda fixed|max] [record FILE]
    bond_coeff T kn ks lambda mu gap phi_B phi_G seed sigma_b c_b phi_b_deg
      kn, ks in Pa/m (stress per gap / per shear displacement), gap in m, sigma_b and c_b in Pa. */
 #include "bond_dem_flatjoint.h"
