@@ -166,6 +166,22 @@ void BondDem::unmask_pair(int i, tagint partner)
   }
 }
 
+void BondDem::drop(int n, int i1, int i2)
+{
+  neighbor->bondlist[n][2] = 0;
+  remove_bond(i1, i2);
+  state->forget(n);
+}
+
+BondDem::AtomArrays BondDem::atom_arrays() const
+{
+  const bool any = atom->nmax > 0;
+  return {any ? atom->x[0] : nullptr,      any ? atom->v[0] : nullptr, any ? atom->omega[0] : nullptr,
+          any ? atom->f[0] : nullptr,      any ? atom->torque[0] : nullptr,
+          atom->radius,                    atom->rmass,                atom->tag,
+          atom->nlocal,                    force->newton_bond};
+}
+
 double BondDem::now() const
 {
   return update->atime + (update->ntimestep - update->atimestep) * update->dt;

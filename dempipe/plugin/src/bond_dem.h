@@ -99,6 +99,38 @@ class BondDem : public Bond {
   // remove the bond between atoms i1 and i2 from each local one's bond list (and, when the
   // bond replaced the contact, from its special list, so the next neighbour list lets them touch)
   void remove_bond(int i1, int i2);
+  // bond list entry n (atoms i1, i2) broke or was deleted: out of the list, the atoms' bond
+  // lists and the state fix
+  void drop(int n, int i1, int i2);
+
+  // What a bond loop reads of the atoms, taken into locals once (the calls in a loop's rare
+  // branches would otherwise make the compiler reload them through `this` for every bond); the
+  // per-atom 3-vectors through their contiguous blocks (as LAMMPS's OPENMP styles read them: one
+  // load per value, not a row pointer and then the value); null on a rank without atoms yet
+  // (its bond list is empty, but it still takes part in the collective calls after the loop)
+  struct AtomArrays {
+    double *x, *v, *omega, *f, *torque;
+    const double *radius, *rmass;
+    const tagint *tag;
+    int nlocal, newton_bond;
+
+    // a pair's force (fx, fy on b, the opposite on a) and z torques, on its atoms this rank
+    // updates (both with newton_bond)
+    void apply(int a, int b, double fx, double fy, double tq_a, double tq_b) const
+    {
+      if (newton_bond || b < nlocal) {
+        f[3 * b] += fx;
+        f[3 * b + 1] += fy;
+        torque[3 * b + 2] += tq_b;
+      }
+      if (newton_bond || a < nlocal) {
+        f[3 * a] -= fx;
+        f[3 * a + 1] -= fy;
+        torque[3 * a + 2] += tq_a;
+      }
+    }
+  };
+  AtomArrays atom_arrays() const;
   // let the pair style see local atom i and atom ID `partner` at once (see remove_bond)
   void unmask_pair(int i, tagint partner);
   // the simulation time of this step

@@ -214,22 +214,12 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
   const bool reduce = lambda_max && update->setupflag;
   if (reduce) facet_limits();
 
-  // everything the loop reads goes into locals: the calls in its rare branches (a break, a
-  // record) would otherwise make the compiler reload members through `this` for every bond;
-  // per-atom 3-vectors through their contiguous blocks (as LAMMPS's OPENMP styles read them):
-  // one load per value instead of a row pointer and then the value
-  // (none yet on a rank without atoms: its bond list is empty, but it still takes part in the
-  // collective calls below)
-  const bool arrays = atom->nmax > 0;
-  double *const x = arrays ? atom->x[0] : nullptr, *const v = arrays ? atom->v[0] : nullptr;
-  double *const omega = arrays ? atom->omega[0] : nullptr;
-  double *const f = arrays ? atom->f[0] : nullptr, *const torque = arrays ? atom->torque[0] : nullptr;
-  const double *radius = atom->radius;
-  const tagint *tag = atom->tag;
+  const AtomArrays A = atom_arrays();    // locals, see AtomArrays
+  const double *const x = A.x, *const radius = A.radius;
+  const tagint *const tag = A.tag;
   int **bondlist = neighbor->bondlist;
   const int nbondlist = neighbor->nbondlist;
-  const int nlocal = atom->nlocal;
-  const int newton_bond = force->newton_bond;
+  const int nlocal = A.nlocal;
   // the forces a run's setup recomputes at unchanged positions must not increment the state
   const double inc = update->setupflag ? 0.0 : update->dt;
   const int nseg_ = nseg;
@@ -251,7 +241,7 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
   const unsigned char *flip = state->flip_data();
   BondChunk chunk;
   for (int first = 0; first < nbondlist; first += BondChunk::kSize) {
-    chunk.fill(bondlist, flip, x, v, omega, first, nbondlist);
+    chunk.fill(bondlist, flip, x, A.v, A.omega, first, nbondlist);
     for (int k = 0; k < chunk.count; k++) {
       const int n = first + k;
       const int type = bondlist[n][2];
@@ -310,9 +300,7 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
                               0.0, 0.0, -1.0);
           ndeleted++;
         }
-        bondlist[n][2] = 0;
-        remove_bond(i1, i2);
-        state->forget(n);
+        drop(n, i1, i2);
         continue;
       }
 
@@ -350,17 +338,8 @@ void BondDemFlatJoint::compute(int eflag, int vflag)
       }
 
       const double fbx = -fn * nx + fs * tx, fby = -fn * ny + fs * ty;
-      if (newton_bond || b < nlocal) {
-        f[3 * b + 0] += fbx;
-        f[3 * b + 1] += fby;
-        torque[3 * b + 2] += -lb * fs + mom;
-      }
-      if (newton_bond || a < nlocal) {
-        f[3 * a + 0] -= fbx;
-        f[3 * a + 1] -= fby;
-        torque[3 * a + 2] += -la * fs - mom;
-      }
-      if (evflag) ev_tally_xyz(a, b, nlocal, newton_bond, 0.0, -fbx, -fby, 0.0, -dx, -dy, 0.0);
+      A.apply(a, b, fbx, fby, -la * fs - mom, -lb * fs + mom);
+      if (evflag) ev_tally_xyz(a, b, nlocal, A.newton_bond, 0.0, -fbx, -fby, 0.0, -dx, -dy, 0.0);
     }
   }
   r0_max = r0max;

@@ -94,22 +94,12 @@ void BondDemParallel::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
 
-  // everything the loop reads goes into locals: the calls in its rare branches (a break) would
-  // otherwise make the compiler reload members through `this` for every bond;
-  // per-atom 3-vectors through their contiguous blocks (as LAMMPS's OPENMP styles read them):
-  // one load per value instead of a row pointer and then the value
-  // (none yet on a rank without atoms: its bond list is empty, but it still takes part in the
-  // collective calls below)
-  const bool arrays = atom->nmax > 0;
-  double *const x = arrays ? atom->x[0] : nullptr, *const v = arrays ? atom->v[0] : nullptr;
-  double *const omega = arrays ? atom->omega[0] : nullptr;
-  double *const f = arrays ? atom->f[0] : nullptr, *const torque = arrays ? atom->torque[0] : nullptr;
-  const double *radius = atom->radius, *rmass = atom->rmass;
-  const tagint *tag = atom->tag;
+  const AtomArrays A = atom_arrays();    // locals, see AtomArrays
+  const double *const x = A.x, *const radius = A.radius;
+  const tagint *const tag = A.tag;
   int **bondlist = neighbor->bondlist;
   const int nbondlist = neighbor->nbondlist;
-  const int nlocal = atom->nlocal;
-  const int newton_bond = force->newton_bond;
+  const int nlocal = A.nlocal;
   const TypeCoeffs *tcs = type_coeffs.data();
   // the forces a run's setup recomputes at unchanged positions must not increment the state
   const bool setup = update->setupflag;
@@ -122,7 +112,7 @@ void BondDemParallel::compute(int eflag, int vflag)
   const unsigned char *flip = state->flip_data();
   BondChunk chunk;
   for (int first = 0; first < nbondlist; first += BondChunk::kSize) {
-    chunk.fill(bondlist, flip, x, v, omega, first, nbondlist);
+    chunk.fill(bondlist, flip, x, A.v, A.omega, first, nbondlist);
     for (int k = 0; k < chunk.count; k++) {
       const int n = first + k;
       const int type = bondlist[n][2];
@@ -141,7 +131,7 @@ void BondDemParallel::compute(int eflag, int vflag)
       }
       if (setup || is_fresh) {
         // the contact dashpot's mass term, once per run (masses change only between runs)
-        const double ma = rmass[a], mb = rmass[b];
+        const double ma = A.rmass[a], mb = A.rmass[b];
         s[SQRT_MEFF] = std::sqrt(ma * mb / (ma + mb));
       }
       if (s[R0] > r0max) r0max = s[R0];
@@ -202,9 +192,7 @@ void BondDemParallel::compute(int eflag, int vflag)
                               sigma, tau, sigma_n);
           nbroken++;
         }
-        bondlist[n][2] = 0;
-        remove_bond(i1, i2);
-        state->forget(n);
+        drop(n, i1, i2);
       } else {
         fsn += fs - c.gamma_s * vs;
         fnn += -fn - c.gamma_n * vn;
@@ -214,16 +202,7 @@ void BondDemParallel::compute(int eflag, int vflag)
       const double tq_b = -lb * fsn + mb;
       const double tq_a = -la * fsn - mb;
 
-      if (newton_bond || b < nlocal) {
-        f[3 * b + 0] += fbx;
-        f[3 * b + 1] += fby;
-        torque[3 * b + 2] += tq_b;
-      }
-      if (newton_bond || a < nlocal) {
-        f[3 * a + 0] -= fbx;
-        f[3 * a + 1] -= fby;
-        torque[3 * a + 2] += tq_a;
-      }
+      A.apply(a, b, fbx, fby, tq_a, tq_b);
 
       if (evflag) {
         double ebond = 0.0;
@@ -232,7 +211,7 @@ void BondDemParallel::compute(int eflag, int vflag)
           ebond = 0.5 * fn * fn / ka + 0.5 * fs * fs / kb + 0.5 * mom * mom / ki;
         }
         // force on a, separation x_a - x_b
-        ev_tally_xyz(a, b, nlocal, newton_bond, ebond, -fbx, -fby, 0.0, -dx, -dy, 0.0);
+        ev_tally_xyz(a, b, nlocal, A.newton_bond, ebond, -fbx, -fby, 0.0, -dx, -dy, 0.0);
       }
     }
   }
