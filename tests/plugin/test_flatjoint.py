@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from tests.plugin.conftest import forces, two_disks
+from tests.plugin.conftest import disks, forces, two_disks
 from tests.plugin.test_parallel_bond import read_breaks
 
 pytestmark = pytest.mark.engine
@@ -207,40 +207,10 @@ def test_deleted_past_its_diameter_then_the_contact_acts(plugin, tmp_path):
 def _triangle(plugin, tmp_path, lambda_mode):
     """Three touching disks of radius 1 mm at the corners of an equilateral triangle, all three
     pairs jointed (lambda 1): each disk's two facets face directions 60 degrees apart."""
-    from dempipe.engine import open_lammps
-
     r = 1e-3
-    lmp = open_lammps(log=str(tmp_path / f"log.{lambda_mode}"))
     coeff = f"{KN!r} {KS!r} 1.0 {MU!r} 0 1 0 7 {SIGMA_B!r} {C_B!r} {PHI_B!r}"
-    for line in f"""
-        units si
-        dimension 2
-        boundary f f p
-        atom_style bpm/sphere
-        comm_modify vel yes cutoff 0.01
-        newton on off
-        plugin load {plugin}
-        region box block -0.01 0.01 -0.01 0.01 -0.5 0.5
-        create_box 1 box bond/types 1 extra/bond/per/atom 4 extra/special/per/atom 10
-        create_atoms 1 single 0 0 0
-        create_atoms 1 single {2 * r!r} 0 0
-        create_atoms 1 single {r!r} {r * math.sqrt(3)!r} 0
-        set group all diameter {2 * r!r}
-        set group all density/disc 2500
-        group apex id 3
-        pair_style granular
-        pair_coeff * * hooke 1e10 0.5 tangential linear_history 4e9 1.0 0.5 damping coeff_restitution
-        special_bonds {CONTACT}
-        bond_style dem/flatjoint segments {N} lambda {lambda_mode}
-        bond_coeff 1 {coeff}
-        create_bonds single/bond 1 1 2
-        create_bonds single/bond 1 1 3
-        create_bonds single/bond 1 2 3
-        fix 2d all enforce2d
-        timestep 1e-8
-        run 0 post no
-    """.strip().splitlines():
-        lmp.command(line.strip())
+    lmp = disks(plugin, tmp_path / f"log.{lambda_mode}", [(0.0, 0.0, r), (2 * r, 0.0, r), (r, r * math.sqrt(3), r)],
+                [(1, 2), (1, 3), (2, 3)], f"dem/flatjoint segments {N} lambda {lambda_mode}", coeff)
     return lmp, r
 
 
@@ -251,7 +221,7 @@ def test_lambda_reduced_so_no_two_facets_of_a_disk_overlap(plugin, tmp_path, lam
     Lifting the apex by u stretches its two joints by u sin 60: F_y = -3 kn R u."""
     lmp, r = _triangle(plugin, tmp_path, lambda_mode)
     u = 1e-9
-    lmp.command(f"displace_atoms apex move 0 {u!r} 0 units box")
+    lmp.command(f"displace_atoms c move 0 {u!r} 0 units box")
     lmp.command("run 0 post no")
     ids = lmp.numpy.extract_atom("id")
     f = lmp.numpy.extract_atom("f")[ids.argsort(), :2]

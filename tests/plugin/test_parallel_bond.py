@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from dempipe.io.bond_breaks import read_bond_breaks
-from tests.plugin.conftest import forces, two_disks
+from tests.plugin.conftest import disks, forces, two_disks
 
 pytestmark = pytest.mark.engine
 
@@ -219,43 +219,13 @@ def _rubbing_pair(plugin, log, bonded):
     """Disks of 1 and 0.8 mm overlapping by 1e-8 m, disk 2 pressed in and slid past disk 1 while
     both spin; bonded: a dem/parallel bond of negligible stiffness carries the contact (it
     computes it itself); not bonded: the pair style's granular contact. Forces after 300 steps."""
-    from dempipe.engine import open_lammps
-
     r_a, r_b = 1e-3, 0.8e-3
-    lmp = open_lammps(log=str(log))
-    bond = ("1e-20 1e-20 0.9 1e30 1e30 0 0 0 1e10 4e9 0.5 0.5 1.0" if bonded else None)
-    lines = f"""
-        units si
-        dimension 2
-        boundary f f p
-        atom_style bpm/sphere
-        comm_modify vel yes cutoff 0.01
-        newton on off
-        plugin load {plugin}
-        region box block -0.01 0.01 -0.01 0.01 -0.5 0.5
-        create_box 1 box bond/types 1 extra/bond/per/atom 4 extra/special/per/atom 10
-        create_atoms 1 single 0 0 0
-        create_atoms 1 single {r_a + r_b - 1e-8!r} 0 0
-        set atom 1 diameter {2 * r_a!r}
-        set atom 2 diameter {2 * r_b!r}
-        set group all density/disc 2500
-        set atom 1 omega 0 0 5.0
-        set atom 2 omega 0 0 -3.0
-        group b id 2
-        pair_style granular
-        pair_coeff * * hooke 1e10 0.5 tangential linear_history 4e9 1.0 0.5 damping coeff_restitution
-        special_bonds lj 0 1 1 coul 1 1 1
-        {"bond_style dem/parallel" if bonded else ""}
-        {"bond_coeff 1 " + bond if bonded else ""}
-        {"create_bonds single/bond 1 1 2" if bonded else ""}
-        fix 2d all enforce2d
-        fix move b move linear -1e-5 2e-4 0
-        timestep 1e-8
-        run 300 post no
-    """
-    for line in lines.strip().splitlines():
-        if line.strip():
-            lmp.command(line.strip())
+    bond = "1e-20 1e-20 0.9 1e30 1e30 0 0 0 1e10 4e9 0.5 0.5 1.0"
+    lmp = disks(plugin, log, [(0.0, 0.0, r_a), (r_a + r_b - 1e-8, 0.0, r_b)], [(1, 2)] if bonded else [],
+                "dem/parallel", bond)
+    for line in ("set atom 1 omega 0 0 5.0", "set atom 2 omega 0 0 -3.0", "fix move b move linear -1e-5 2e-4 0",
+                 "run 300 post no"):
+        lmp.command(line)
     f, t = forces(lmp)
     lmp.close()
     return f, t
