@@ -89,11 +89,9 @@ void BondDem::init_style()
     error->all(FLERR, "bond_style {} needs radius, omega and torque (atom_style bpm/sphere)",
                style_name);
   // the granular pair styles weigh bonded pairs by special_lj only
-  const double want = contact_in_parallel() ? 1.0 : 0.0;
-  if (force->special_lj[1] != want)
-    error->all(FLERR, "bond_style {}: set special_bonds lj {} 1 1 ({})", style_name, want,
-               contact_in_parallel() ? "it acts in parallel with the contact: bonded disks still touch"
-                                     : "it replaces the contact between its disks while it exists");
+  if (force->special_lj[1] != 0.0)
+    error->all(FLERR, "bond_style {}: set special_bonds lj 0 1 1 (it replaces the pair style's contact "
+               "between its disks while it exists)", style_name);
   if (comm->ghost_velocity == 0) error->all(FLERR, "bond_style {} needs comm_modify vel yes", style_name);
   find_or_create_state();
 }
@@ -130,7 +128,7 @@ void BondDem::remove_bond(int i1, int i2)
         break;
       }
     }
-    if (contact_in_parallel() || !atom->special) continue;
+    if (!atom->special) continue;
     // the 1-2 entries come first in special[i]; nspecial[i] holds the cumulative counts
     int *ns = atom->nspecial[i];
     tagint *sp = atom->special[i];

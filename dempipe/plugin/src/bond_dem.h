@@ -82,10 +82,6 @@ class BondDem : public Bond {
   // are read for every bond every step, the rest only now and then (the state fix keeps them apart)
   virtual int nstate() const = 0;
   virtual int nstate_hot() const { return nstate(); }
-  // true: the pair contact acts on bonded disks too (special_bonds lj 1 1 1); false: the bond
-  // replaces the pair style's contact while it exists (special_bonds lj 0 1 1: the flat joint,
-  // and the parallel bond, which computes the contact itself) and gives it back on deletion
-  virtual bool contact_in_parallel() const = 0;
   virtual std::string record_columns() const = 0;
   // a style's own keyword in settings(): number of words used, 0 if not its keyword
   virtual int setting(int /*narg*/, char ** /*arg*/, int /*iarg*/) { return 0; }
@@ -96,8 +92,8 @@ class BondDem : public Bond {
 
   void allocate();
   void find_or_create_state();
-  // remove the bond between atoms i1 and i2 from each local one's bond list (and, when the
-  // bond replaced the contact, from its special list, so the next neighbour list lets them touch)
+  // remove the bond between atoms i1 and i2 from each local one's bond list and special list
+  // (so the next neighbour list lets them touch; unmask_pair lets the current one)
   void remove_bond(int i1, int i2);
   // bond list entry n (atoms i1, i2) broke or was deleted: out of the list, the atoms' bond
   // lists and the state fix

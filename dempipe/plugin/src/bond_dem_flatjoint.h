@@ -48,7 +48,6 @@ class BondDemFlatJoint : public BondDem {
   std::vector<TypeCoeffs> type_coeffs;
   int nstate() const override { return SEG + 2 * nseg; }
   int nstate_hot() const override { return NHOT; }
-  bool contact_in_parallel() const override { return false; }
   std::string record_columns() const override;
   int setting(int narg, char **arg, int iarg) override;
   void check_coeffs(const double *v) override;

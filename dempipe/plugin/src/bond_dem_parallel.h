@@ -23,7 +23,6 @@ class BondDemParallel : public BondDem {
 
  protected:
   int nstate() const override { return NSTATE; }
-  bool contact_in_parallel() const override { return false; }    // the bond computes it
   static double restitution_damping(double e);
   std::string record_columns() const override;
   void check_coeffs(const double *v) override;
