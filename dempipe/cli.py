@@ -16,6 +16,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
 
 SET_HELP = "override a field: --set rock.min_diameter=6e-4 (repeatable)"
 TEMPLATES_HELP = "folder searched before the built-in templates"
+MAX_WALL_HELP = "each LAMMPS deck's wall-clock limit in seconds: past it the run is stopped and fails"
 
 
 def _fail(exc: Exception) -> None:
@@ -38,13 +39,14 @@ def run(scenario: str = typer.Argument(..., help="built-in scenario name or a sc
         force: bool = typer.Option(False, "--force", help="run again even if a finished run exists"),
         quiet: bool = typer.Option(False, "--quiet", help="no progress bar, no chatter"),
         templates: Optional[Path] = typer.Option(None, "--templates", help=TEMPLATES_HELP),
-        cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="specimen cache (default ~/.cache/dempipe or $DEMPIPE_CACHE)")):
+        cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="specimen cache (default ~/.cache/dempipe or $DEMPIPE_CACHE)"),
+        max_wall: Optional[float] = typer.Option(None, "--max-wall", help=MAX_WALL_HELP)):
     """Run a scenario; the last line printed is the run folder."""
     from .runs import execute
     from .scenes import RunOptions
 
     opts = RunOptions(ranks=np, runs_dir=runs_dir, force=force, templates=templates, cache_dir=cache_dir,
-                      progress=(not quiet) and sys.stderr.isatty())
+                      progress=(not quiet) and sys.stderr.isatty(), max_wall_s=max_wall)
     try:
         result = execute(scenario, set_, opts)
     except (InputError, SimulationError) as exc:
@@ -183,13 +185,15 @@ def study_convergence(scenario: str = typer.Argument(..., help="built-in scenari
                       runs_dir: Path = typer.Option(Path("runs"), "--runs-dir", help="where the study folder goes"),
                       force: bool = typer.Option(False, "--force", help="run again runs already done"),
                       templates: Optional[Path] = typer.Option(None, "--templates", help=TEMPLATES_HELP),
-                      cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="specimen cache")):
+                      cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="specimen cache"),
+                      max_wall: Optional[float] = typer.Option(None, "--max-wall", help=MAX_WALL_HELP)):
     """Run SCENARIO at each value of one field; table (CSV, Markdown) and figure of speed against
     error; the last line printed is the study folder."""
     from .scenes import RunOptions
     from .study import convergence
 
-    opts = RunOptions(ranks=np, runs_dir=runs_dir, force=force, templates=templates, cache_dir=cache_dir)
+    opts = RunOptions(ranks=np, runs_dir=runs_dir, force=force, templates=templates, cache_dir=cache_dir,
+                      max_wall_s=max_wall)
     try:
         result = convergence(scenario, vary, set_, opts, metric)
     except (InputError, SimulationError) as exc:

@@ -11,6 +11,7 @@ import ctypes
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -110,28 +111,61 @@ class LogFollower:
                 self.step = step
 
 
-def _progress(follower: LogFollower, proc: subprocess.Popen, label: str) -> None:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+class _Bar:
+    """The progress bar over log.lammps: which `run N` is going, its steps and their rate."""
 
-    columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-               TextColumn("{task.fields[rate]:>8} steps/s"), TimeRemainingColumn()]
-    from rich.console import Console
+    def __init__(self, follower: LogFollower, label: str):
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    with Progress(*columns, transient=True, console=Console(stderr=True)) as bar:
-        task = bar.add_task(label, total=1, rate="-")
-        seen, t_run, t_prev = -1, time.time(), time.time()
-        while proc.poll() is None:
-            follower.poll()
-            if follower.runs_seen != seen:
-                # the new run began after the previous poll: time it from there
-                seen, t_run = follower.runs_seen, t_prev
-                bar.reset(task, total=max(follower.run_total, 1), rate="-")
-            t_prev = time.time()
-            done = follower.step - (follower.run_start or follower.step)
-            rate = done / max(t_prev - t_run, 1e-9)
-            bar.update(task, completed=min(done, follower.run_total),
-                       description=f"{label}: run {follower.runs_seen}", rate=f"{rate:,.0f}")
-            time.sleep(0.25)
+        columns = [TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                   TextColumn("{task.fields[rate]:>8} steps/s"), TimeRemainingColumn()]
+        self.follower, self.label = follower, label
+        self.bar = Progress(*columns, transient=True, console=Console(stderr=True))
+        self.task = self.bar.add_task(label, total=1, rate="-")
+        self.seen, self.t_run, self.t_prev = -1, time.time(), time.time()
+
+    def update(self) -> None:
+        f = self.follower
+        f.poll()
+        if f.runs_seen != self.seen:
+            # the new run began after the previous poll: time it from there
+            self.seen, self.t_run = f.runs_seen, self.t_prev
+            self.bar.reset(self.task, total=max(f.run_total, 1), rate="-")
+        self.t_prev = time.time()
+        done = f.step - (f.run_start or f.step)
+        rate = done / max(self.t_prev - self.t_run, 1e-9)
+        self.bar.update(self.task, completed=min(done, f.run_total),
+                        description=f"{self.label}: run {f.runs_seen}", rate=f"{rate:,.0f}")
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    """End the worker and, under mpiexec, its ranks (they share the worker's process group)."""
+    for sig, wait in ((signal.SIGTERM, 10), (signal.SIGKILL, 5)):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            return
+        try:
+            proc.wait(timeout=wait)
+            return
+        except subprocess.TimeoutExpired:
+            continue
+
+
+def _wait(proc: subprocess.Popen, bar: Optional[_Bar], timeout_s: Optional[float]) -> Optional[int]:
+    """The worker's exit code, or None when it ran past `timeout_s` seconds (it is then stopped)."""
+    deadline = None if timeout_s is None else time.time() + timeout_s
+    while True:
+        try:
+            return proc.wait(timeout=0.25)
+        except subprocess.TimeoutExpired:
+            pass
+        if bar is not None:
+            bar.update()
+        if deadline is not None and time.time() > deadline:
+            _stop(proc)
+            return None
 
 
 # LAMMPS's messages when a run goes unstable, and what they mean for a DEM deck
@@ -164,9 +198,11 @@ def last_error_line(log: Path) -> Optional[str]:
 
 
 def run_deck(run_dir: Path, deck: str, styles: Iterable[tuple[str, str]], ranks: int = 1,
-             log_name: str = "log.lammps", progress: bool = False, label: str = "lammps") -> dict:
+             log_name: str = "log.lammps", progress: bool = False, label: str = "lammps",
+             timeout_s: Optional[float] = None) -> dict:
     """Run `deck` (a file in run_dir) on `ranks` MPI ranks; return the worker's done record.
 
+    `timeout_s`: the deck's wall-clock limit; past it LAMMPS is stopped and the run fails.
     Raises SimulationError quoting LAMMPS's message and the log path when it fails.
     """
     run_dir = Path(run_dir)
@@ -182,20 +218,26 @@ def run_deck(run_dir: Path, deck: str, styles: Iterable[tuple[str, str]], ranks:
     out = open(run_dir / "engine.out", "w")
     env = dict(os.environ)
     env.setdefault("OMP_NUM_THREADS", "1")
-    proc = subprocess.Popen(cmd, cwd=run_dir, stdout=out, stderr=subprocess.STDOUT, env=env)
+    # its own process group: a limit or a Ctrl-C stops the worker and every rank, nothing else
+    proc = subprocess.Popen(cmd, cwd=run_dir, stdout=out, stderr=subprocess.STDOUT, env=env,
+                            start_new_session=True)
     try:
         if progress:
-            _progress(LogFollower(log), proc, label)
-        rc = proc.wait()
+            bar = _Bar(LogFollower(log), label)
+            with bar.bar:
+                rc = _wait(proc, bar, timeout_s)
+        else:
+            rc = _wait(proc, None, timeout_s)
     except KeyboardInterrupt:
-        proc.terminate()
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            proc.kill()
+        _stop(proc)
         raise SimulationError("interrupted by the user", run_dir=run_dir, log_path=log) from None
     finally:
         out.close()
+    if rc is None:
+        follower = LogFollower(log)
+        follower.poll()
+        raise SimulationError(f"stopped at its wall-clock limit of {timeout_s:g} s (at step {follower.step} of "
+                              f"run {follower.runs_seen}; log: {log})", run_dir=run_dir, log_path=log)
     err_file, done_file = run_dir / ERROR_FILE, run_dir / DONE_FILE
     if err_file.exists():
         info = json.loads(err_file.read_text())

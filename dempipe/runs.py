@@ -145,6 +145,8 @@ def execute(ref: str, overrides=(), options: RunOptions = RunOptions()) -> Run:
     """Run a scenario into its run folder (or reuse a done one); raise on failure."""
     if options.ranks < 1:
         raise InputError(f"--np {options.ranks}: the number of MPI ranks must be at least 1")
+    if options.max_wall_s is not None and not options.max_wall_s > 0:
+        raise InputError(f"--max-wall {options.max_wall_s}: the wall-clock limit must be a positive number of seconds")
     return execute_resolved(resolve(ref, overrides, options.templates), options)
 
 

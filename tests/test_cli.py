@@ -33,6 +33,12 @@ def test_bad_input_exits_2_and_writes_nothing(tmp_path, override, named):
     assert not runs.exists() or not any(runs.iterdir())
 
 
+def test_a_wall_clock_limit_below_zero_exits_2(tmp_path):
+    res = dempipe("run", "specimen", "--max-wall", "-1", "--runs-dir", str(tmp_path / "runs"))
+    assert res.returncode == 2 and "--max-wall -1" in res.stderr and "Traceback" not in res.stderr
+    assert not (tmp_path / "runs").exists()
+
+
 def test_string_carrying_a_command_is_rejected_before_render(tmp_path):
     res = dempipe("render", "specimen", "--set", "material=medium;shell", "--out", str(tmp_path / "deck"))
     assert res.returncode == 2 and "material" in res.stderr

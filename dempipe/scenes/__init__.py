@@ -29,6 +29,8 @@ class RunOptions:
     progress: bool = False
     templates: Optional[Path] = None
     cache_dir: Optional[Path] = None
+    # each deck's wall-clock limit, s (None: none): past it LAMMPS is stopped and the run fails
+    max_wall_s: Optional[float] = None
 
 
 class Scene:

@@ -79,7 +79,8 @@ class OnSpecimen(Scene):
         shutil.copy2(restart, run_dir / "specimen.restart")
         self.before_run(run_dir, sc, restart)
         done = engine.run_deck(run_dir, prepared.main, prepared.styles, options.ranks,
-                               progress=options.progress, label=self.name)
+                               progress=options.progress, label=self.name,
+                               timeout_s=options.max_wall_s)
         metrics = self.analyze(run_dir, sc, material, prepared)
         metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0,
                         "specimen_disks": spec_metrics["disks"]})
@@ -203,7 +204,7 @@ class SpecimenScene(Scene):
         if (cache / "specimen.restart").exists() and (cache / "metrics.json").exists():
             return self._load_cached(run_dir, cache, prepared, options, t0)
         done = engine.run_deck(run_dir, "in.lammps", prepared.styles, options.ranks,
-                               progress=options.progress, label="specimen")
+                               progress=options.progress, label="specimen", timeout_s=options.max_wall_s)
         metrics = self.analyze(run_dir, scenario, material, prepared)
         metrics.update({"ranks": done["ranks"], "wall_time_s": time.time() - t0})
         store_in_cache(cache, run_dir, metrics)
@@ -250,7 +251,8 @@ class SpecimenScene(Scene):
         for name in ("specimen.restart", "specimen.data"):
             shutil.copy2(cache / name, run_dir / name)
         (run_dir / "in.load.lammps").write_text(LOAD_DECK.format(header=header, restart="specimen.restart"))
-        done = engine.run_deck(run_dir, "in.load.lammps", prepared.styles, options.ranks, log_name="log.load.lammps")
+        done = engine.run_deck(run_dir, "in.load.lammps", prepared.styles, options.ranks, log_name="log.load.lammps",
+                               timeout_s=options.max_wall_s)
         loaded = json.loads((run_dir / "loaded.json").read_text())
         metrics = json.loads((cache / "metrics.json").read_text())
         if loaded["disks"] != metrics["disks"] or loaded["bonds"] != metrics["bonds_after_relax"]:
