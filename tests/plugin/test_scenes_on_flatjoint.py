@@ -58,17 +58,30 @@ def test_ucs_counts_segment_cracks_from_the_plugin_record(tmp_path, cache_dir):
     assert "cracks.png" in figures and "stress_strain.png" in figures
 
 
-def test_cutting_runs_on_a_flat_joint_rock(tmp_path, cache_dir):
+def flat_joint_cut(tmp_path, cache_dir, *extra):
     from tests.conftest import ROCK
     from tests.scenes.test_cutting import SMALL_CUT
 
-    # depth control: the flat-joint medium (UCS 49 MPa, three times the test rock's) throws the
-    # small cut's 40 kN/m cutter off at entry, README "Flat-joint rocks"
-    cut = [o for o in SMALL_CUT if o != ROCK] + ["material=medium-fj", "cutter.control=depth", "cutter.depth=4e-4"]
-    m = execute("cutting-demo", cut, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)).metrics
+    cut = [o for o in SMALL_CUT if o != ROCK and not o.startswith("cutter.wob")] + ["material=medium-fj", *extra]
+    return execute("cutting-demo", cut, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)).metrics
+
+
+def test_cutting_runs_on_a_flat_joint_rock_in_depth_mode(tmp_path, cache_dir):
+    m = flat_joint_cut(tmp_path, cache_dir, "cutter.control=depth", "cutter.depth=4e-4")
     assert m["mean_doc_m"] == pytest.approx(4e-4, rel=0.05)  # measured from the rough surface
     assert m["bonds_lost"] > 50 and m["removed_area_m2"] > 0
     assert m["mse_x_Pa"] > 0 and m["mean_fx_N_per_m"] < 0  # the rock resists the cutter's advance
+
+
+def test_cutting_a_flat_joint_rock_in_force_mode_goes_deeper_under_a_higher_wob(tmp_path, cache_dir):
+    # entering from the side at 1 mm (the demo's way in): from the top, 40 kN/m on this rock
+    # (UCS 50 MPa, three times the test rock's) rides above the surface; README "Flat-joint rocks"
+    light, heavy = (flat_joint_cut(tmp_path, cache_dir, f"cutter.wob={w}", "cutter.start_depth=1e-3")
+                    for w in (4e4, 1.2e5))
+    for m in (light, heavy):
+        assert 0 < m["mean_doc_m"] < 6e-3 and m["mse_x_Pa"] > 0 and m["bonds_lost"] > 50
+    assert heavy["mean_doc_m"] > 1.5 * light["mean_doc_m"]
+    assert heavy["removed_area_m2"] > light["removed_area_m2"]
 
 
 def test_lambda_max_is_reduced_at_installation_and_reported(tmp_path, cache_dir):
