@@ -47,7 +47,7 @@ import json
 import math
 import time
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Callable, Literal, Optional
 
@@ -58,7 +58,7 @@ from scipy.optimize import brentq
 
 from .components.base import Strict
 from .components.material import Material, load_material
-from .errors import InputError
+from .errors import InputError, SimulationError
 from .scenes import RunOptions
 
 PSI = 6894.757
@@ -75,7 +75,7 @@ class CalibrationPlan(Strict):
     aim: float = Field(0.5, gt=0, le=1, description="each search stops within aim x tolerance, leaving room for the re-test, -")
     budget: int = Field(25, ge=1, le=1000, description="simulated tests at most (a confined test counts one per pressure)")
     rounds: int = Field(3, ge=1, le=20, description="passes through the steps at most")
-    max_wall_s: Optional[float] = Field(None, gt=0, description="no new test starts after this many seconds, s (none: no limit)")
+    max_wall_s: Optional[float] = Field(None, gt=0, description="the time budget, s (none: no limit): no test starts after it, and the test running then is stopped")
     pressures: list[float] = Field([0.0, 2000 * PSI], min_length=2, description="confining pressures of the friction step, Pa")
     strong_factor: float = Field(100.0, ge=2, le=1e6, description="bond strengths x this in the stiffness step (no bond breaks), -")
     stiffness_strain: float = Field(1.0, gt=0, le=20, description="stiffness-step strain limit / (target UCS / target E), -")
@@ -279,7 +279,19 @@ class Calibration:
             raise BudgetSpent(f"the budget of {self.plan.budget} tests is spent ({self.tests} run)")
         if not already and self.plan.max_wall_s is not None and time.time() - self.t0 > self.plan.max_wall_s:
             raise BudgetSpent(f"the time budget of {self.plan.max_wall_s:.0f} s is spent ({self.tests} tests run)")
-        run = execute(scenario, overrides, self.options)
+        # the time budget is a hard limit: the test running when it is spent is stopped
+        options, budget_limit = self.options, None
+        if self.plan.max_wall_s is not None:
+            left = max(self.plan.max_wall_s - (time.time() - self.t0), 1.0)
+            if options.max_wall_s is None or left < options.max_wall_s:
+                options, budget_limit = replace(options, max_wall_s=left), left
+        try:
+            run = execute(scenario, overrides, options)
+        except SimulationError as exc:
+            if budget_limit is not None and "wall-clock limit" in str(exc):
+                raise BudgetSpent(f"the time budget of {self.plan.max_wall_s:.0f} s is spent: the test in "
+                                  f"{exc.run_dir} was stopped ({self.tests} tests run)") from exc
+            raise
         if run.reused:
             self.reused += cost
         else:

@@ -101,7 +101,7 @@ def show(scenario: str = typer.Argument(..., help="built-in scenario name or a s
 def calibrate(material: str = typer.Argument(..., help="built-in material name or a material file"),
               resolution: Optional[float] = typer.Option(None, "--resolution", help="minimum disk diameter of the lab specimens, m (default 5e-4)"),
               budget: Optional[int] = typer.Option(None, "--budget", help="simulated tests at most (default 25)"),
-              max_time: Optional[float] = typer.Option(None, "--max-time", help="start no test after this many seconds"),
+              max_time: Optional[float] = typer.Option(None, "--max-time", help="time budget, s: no test starts after it and the one running is stopped"),
               tolerance: Optional[float] = typer.Option(None, "--tolerance", help="relative tolerance on UCS, E, nu, T (default 0.10)"),
               angle_tolerance: Optional[float] = typer.Option(None, "--angle-tolerance", help="friction angle tolerance, degrees (default 5)"),
               step: List[str] = typer.Option([], "--step", help="run only these steps (stiffness, tensile, ucs, friction; repeatable)"),
