@@ -14,13 +14,14 @@ import re
 import signal
 import subprocess
 import sys
+import threading
 import time
 from functools import lru_cache
 from importlib import metadata
 from pathlib import Path
 from typing import Iterable, Optional
 
-from .errors import SimulationError
+from .errors import Interrupted, SimulationError
 
 ERROR_FILE = "engine_error.json"
 DONE_FILE = "engine_done.json"
@@ -153,6 +154,14 @@ def _stop(proc: subprocess.Popen) -> None:
             continue
 
 
+class _Terminated(Exception):
+    """SIGTERM arrived while a deck ran."""
+
+
+def _terminated(signum, frame):
+    raise _Terminated()
+
+
 def _wait(proc: subprocess.Popen, bar: Optional[_Bar], timeout_s: Optional[float]) -> Optional[int]:
     """The worker's exit code, or None when it ran past `timeout_s` seconds (it is then stopped)."""
     deadline = None if timeout_s is None else time.time() + timeout_s
@@ -221,6 +230,9 @@ def run_deck(run_dir: Path, deck: str, styles: Iterable[tuple[str, str]], ranks:
     # its own process group: a limit or a Ctrl-C stops the worker and every rank, nothing else
     proc = subprocess.Popen(cmd, cwd=run_dir, stdout=out, stderr=subprocess.STDOUT, env=env,
                             start_new_session=True)
+    # SIGTERM (a batch system's stop, `kill`) ends the worker as Ctrl-C does, not only this process
+    on_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminated) if on_main else None
     try:
         if progress:
             bar = _Bar(LogFollower(log), label)
@@ -228,10 +240,13 @@ def run_deck(run_dir: Path, deck: str, styles: Iterable[tuple[str, str]], ranks:
                 rc = _wait(proc, bar, timeout_s)
         else:
             rc = _wait(proc, None, timeout_s)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, _Terminated) as exc:
         _stop(proc)
-        raise SimulationError("interrupted by the user", run_dir=run_dir, log_path=log) from None
+        how = "by the user" if isinstance(exc, KeyboardInterrupt) else "by SIGTERM"
+        raise Interrupted(f"interrupted {how}", run_dir=run_dir, log_path=log) from None
     finally:
+        if on_main:
+            signal.signal(signal.SIGTERM, previous)
         out.close()
     if rc is None:
         follower = LogFollower(log)

@@ -18,6 +18,11 @@ class SimulationError(DempipeError):
         self.log_path = log_path
 
 
+class Interrupted(SimulationError):
+    """The run was stopped from outside (Ctrl-C or SIGTERM): the run marked failed, and a study or
+    calibration stops too rather than going on to its next run."""
+
+
 class FileFormatError(DempipeError, ValueError):
     """A file LAMMPS wrote is truncated or not in the format expected: the message names the file
     and the line (text) or byte offset (binary); `path`, `line`, `offset` hold them."""

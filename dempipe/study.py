@@ -33,7 +33,7 @@ import pandas as pd
 
 from . import runs
 from .analysis import convergence as conv
-from .errors import InputError, SimulationError
+from .errors import InputError, Interrupted, SimulationError
 from .io.log import read_log
 from .scenario import parse_override
 from .scenes import RunOptions
@@ -124,6 +124,8 @@ def convergence(ref: str, vary: str, overrides=(), options: RunOptions = RunOpti
             m = run.metrics
             wall = json.loads((run.path / runs.STATUS).read_text()).get("wall_time_s", time.time() - t0)
             row.update({"state": "done", **run_cost(run.path, m, wall), **numeric_metrics(m)})
+        except Interrupted:
+            raise  # stopped from outside: the study stops too
         except SimulationError as exc:
             row.update({"state": "failed", "reason": str(exc), "wall_time_s": time.time() - t0})
             messages.append(f"{field} = {value}: failed: {exc}")

@@ -2,6 +2,9 @@
 and the run fails saying so; never read as finished."""
 
 import json
+import signal
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -72,3 +75,25 @@ def test_a_limit_that_is_not_a_positive_time_is_refused(tmp_path, limit):
     with pytest.raises(InputError, match="--max-wall"):
         execute("specimen", SMALL, RunOptions(runs_dir=tmp_path / "runs", max_wall_s=limit))
     assert not (tmp_path / "runs").exists()
+
+
+def test_sigterm_to_the_caller_stops_the_worker_and_fails_the_deck(tmp_path):
+    """A batch system's stop (SIGTERM to dempipe) ends LAMMPS too, and the deck fails as interrupted."""
+    (tmp_path / "in.lammps").write_text(ENDLESS)
+    caller = subprocess.Popen([sys.executable, "-c", (
+        "import sys\n"
+        "from dempipe import engine\n"
+        "from dempipe.errors import Interrupted\n"
+        "try:\n"
+        f"    engine.run_deck({str(tmp_path)!r}, 'in.lammps', [])\n"
+        "except Interrupted as exc:\n"
+        "    print('INTERRUPTED', exc)\n"
+        "    sys.exit(3)\n")], stdout=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while not (tmp_path / "log.lammps").exists() and time.time() < deadline:
+        time.sleep(0.2)
+    time.sleep(1.0)
+    caller.send_signal(signal.SIGTERM)
+    out, _ = caller.communicate(timeout=30)
+    assert caller.returncode == 3 and "INTERRUPTED interrupted by SIGTERM" in out
+    assert processes_naming(tmp_path.resolve()) == []

@@ -74,3 +74,21 @@ def test_tiny_ucs_time_step_study_writes_table_and_figure(tmp_path, cache_dir):
     again = convergence("ucs", "loading.dt_safety=0.3,0.15", TINY_UCS, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
     assert again.path == folder and any("reusing" in m for m in again.messages)
     assert list(again.table["ucs"]) == list(table["ucs"])
+
+
+def test_a_study_stops_when_a_run_is_interrupted(tmp_path, monkeypatch):
+    """A failed run is a row of the table and the study goes on; an interrupted one (Ctrl-C,
+    SIGTERM) stops the study."""
+    from dempipe import study
+    from dempipe.errors import Interrupted
+
+    calls = []
+
+    def interrupted(res, options):
+        calls.append(res.name)
+        raise Interrupted("interrupted by SIGTERM")
+
+    monkeypatch.setattr(study.runs, "execute_resolved", interrupted)
+    with pytest.raises(Interrupted):
+        convergence("ucs", "loading.dt_safety=0.1,0.2", TINY_UCS, RunOptions(runs_dir=tmp_path))
+    assert len(calls) == 1
