@@ -22,6 +22,9 @@ from pydantic import Field, model_validator
 
 from .base import Strict
 
+# the entry ramp's speed steps: each sends a wave 1/RAMP_STAGES of the full speed's
+RAMP_STAGES = 20
+
 
 class Cutter(Strict):
     control: Literal["force", "depth"] = Field("force", description="force: WOB given, DOC the response; depth: DOC given")
@@ -36,6 +39,12 @@ class Cutter(Strict):
         0.0, ge=0, le=1,
         description="force mode: depth of the edge below the surface at the start, m; > 0 starts the cutter "
         "outside the rock's left side so it cuts its way in (a shorter transient, like depth mode)",
+    )
+    entry_ramp_time: float = Field(
+        0.0, ge=0, le=1,
+        description="force mode: time over which vx rises from rest to `vx` in 20 equal steps, s (0: full speed "
+        "from the first step, the seed's); the cutter's full speed arriving at once sends a stress wave of "
+        "about rho c vx into the rock, which spalls a brittle one (README, 'Flat-joint rocks')",
     )
     start_x: Optional[float] = Field(
         None, ge=-1, le=10,
@@ -56,7 +65,19 @@ class Cutter(Strict):
     def _modes(self):
         if self.control == "force" and self.wob <= 0:
             raise ValueError("cutter.wob must be > 0 in force mode (the cutter is held down by it)")
+        if self.control == "depth" and self.entry_ramp_time > 0:
+            raise ValueError(f"cutter.entry_ramp_time = {self.entry_ramp_time}: a ramp is for force mode only "
+                             "(depth mode moves the cutter on a path at constant vx)")
         return self
+
+    def entry_ramp(self, dt: float) -> list[tuple[float, int]]:
+        """The entry's (vx, steps) stages before the full speed: vx/N, 2 vx/N, ..., (N-1) vx/N
+        (N = RAMP_STAGES), each for entry_ramp_time / N; empty without a ramp."""
+        if self.entry_ramp_time <= 0:
+            return []
+        n = RAMP_STAGES
+        steps = max(1, round(self.entry_ramp_time / n / dt))
+        return [(self.vx * k / n, steps) for k in range(1, n)]
 
     def profile(self, tip_x: float, tip_y: float, spacing: float) -> list[tuple[float, float]]:
         """Centres of the cutter's disks: wear flat then face, `spacing` apart, edge at (tip_x, tip_y).

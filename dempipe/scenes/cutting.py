@@ -147,7 +147,9 @@ class CuttingScene(OnSpecimen):
         cx = float(np.mean([p[0] for p in points]))
         cy = float(np.mean([p[1] for p in points]))
         x_stop = rock.width - out.stop_before_wall
-        steps = int(math.ceil((x_stop - x0) / cut.vx / step.dt))
+        ramp = cut.entry_ramp(step.dt)
+        ramp_distance = sum(v * n * step.dt for v, n in ramp)
+        steps = int(math.ceil((x_stop - x0 - ramp_distance) / cut.vx / step.dt))
         series_every = max(1, round(out.series_interval / step.dt))
         layer = sc.damping_layer
         n_cols, col_width = SurfacePressure.tiling(rock.width, rock.max_diameter)
@@ -164,7 +166,9 @@ class CuttingScene(OnSpecimen):
                 "vx": cut.vx, "mass": cut.mass, "points": points, "diameter": d_cut,
                 "disk_mass": cut.mass / len(points), "force_per_disk": -cut.wob / len(points),
                 "kn": kc, "kt": kc / material.contact.stiffness_ratio, "friction": cut.friction,
-                "edge_offset_x": x0 - cx, "edge_offset_y": y0 - cy,
+                "edge_offset_x": x0 - cx, "edge_offset_y": y0 - cy, "x_cm0": cx,
+                "v_start": ramp[0][0] if ramp else cut.vx,
+                "ramp": [{"vx": v, "steps": n} for v, n in ramp],
             },
             "container": {"kn": kw, "restitution": material.contact.restitution,
                           "local_damping": sc.container.local_damping},
@@ -208,7 +212,9 @@ class CuttingScene(OnSpecimen):
             "surface_y_m": start["surface_y"], "steps": end["steps"], "disks_left": end["atoms"],
             "removed_area_total_m2": float(series["removed_area"].iloc[-1]),
             "bonds_lost": int(series["bonds_lost"].iloc[-1]),
-            "max_vx_error": float(np.max(np.abs(series["vx"] / sc.cutter.vx - 1.0))),
+            # at full speed: after the entry ramp, if any
+            "max_vx_error": float(np.max(np.abs(
+                series["vx"][series["time"] >= sc.cutter.entry_ramp_time] / sc.cutter.vx - 1.0))),
         })
         return metrics
 

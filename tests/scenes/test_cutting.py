@@ -76,6 +76,32 @@ def test_cutter_keeps_vx_does_not_rotate_and_sinks_in_free_flight(tmp_path, cach
     assert rock["x"].min() > -1e-4 and rock["x"].max() < 0.025 + 1e-4 and rock["y"].min() > -1e-4
 
 
+def test_an_entry_ramp_is_in_the_deck_only_when_asked_for_and_only_in_force_mode(tmp_path):
+    plain = resolve("cutting-demo", SMALL_CUT).prepared.decks["in.lammps"]
+    ramped = resolve("cutting-demo", SMALL_CUT + ["cutter.entry_ramp_time=2e-3"]).prepared.decks["in.lammps"]
+    assert "NULL NULL units box" not in plain and plain.count("\nrun ") == 2  # run 0, then the cut
+    assert ramped.count("NULL NULL units box") == 19 and ramped.count("\nrun ") == 2 + 19
+    with pytest.raises(InputError, match=r"cutter\.entry_ramp_time"):
+        execute("cutting-demo", SMALL_CUT + ["cutter.control=depth", "cutter.entry_ramp_time=2e-3"],
+                RunOptions(runs_dir=tmp_path / "runs"))
+    assert not (tmp_path / "runs").exists()
+
+
+@pytest.mark.engine
+def test_an_entry_ramp_raises_vx_in_equal_steps_and_the_cut_still_ends_at_its_stop(tmp_path, cache_dir):
+    ramp = 2e-3
+    run = cut(tmp_path, cache_dir, "cutter.start_x=-0.004", "cutter.wob=6e4", f"cutter.entry_ramp_time={ramp}")
+    s = read_fix_print(run.path / "cutting_series.txt")
+    for k in range(1, 20):  # stage k runs at k/20 of vx, from (k-1) ramp/20 to k ramp/20
+        inside = s[(s["time"] > (k - 1 + 0.1) * ramp / 20) & (s["time"] < (k - 0.1) * ramp / 20)]
+        assert len(inside) > 0 and np.allclose(inside["vx"], k / 20, rtol=1e-9)
+    assert np.allclose(s[s["time"] > ramp]["vx"], 1.0) and run.metrics["max_vx_error"] < 1e-9
+    # the cut's length does not change: the ramp's shorter travel is made up at full speed
+    sc = resolve("cutting-demo", SMALL_CUT).scenario
+    x_stop = sc.rock.width - sc.output.stop_before_wall
+    assert s["x"].iloc[-1] == pytest.approx(x_stop, abs=1.5e-5)  # the last sample: 1e-5 s apart at 1 m/s
+
+
 @pytest.mark.engine
 def test_depth_of_cut_grows_with_wob(tmp_path, cache_dir):
     docs = []
