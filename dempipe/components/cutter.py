@@ -43,8 +43,8 @@ class Cutter(Strict):
     entry_ramp_time: float = Field(
         0.0, ge=0, le=1,
         description="force mode: time over which vx rises from rest to `vx` in 20 equal steps, s (0: full speed "
-        "from the first step, the seed's); the cutter's full speed arriving at once sends a stress wave of "
-        "about rho c vx into the rock, which spalls a brittle one (README, 'Flat-joint rocks')",
+        "from the first step, the seed's): an entry at full speed is an impact a running cut never sees "
+        "(README, 'Flat-joint rocks': it helps the flat-joint rocks in part)",
     )
     start_x: Optional[float] = Field(
         None, ge=-1, le=10,
