@@ -27,6 +27,16 @@ def test_medium_retested_from_its_file_meets_ucs_e_nu(tmp_path, cache_dir):
 
 
 @pytest.mark.engine
+def test_weak_retested_with_the_default_mid_height_gauge_meets_ucs_e_nu(tmp_path, cache_dir):
+    # recalibrated with the default lateral gauge (README "Calibration")
+    m = load_material("weak")
+    got = execute("ucs", ["material=weak"], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)).metrics
+    assert got["ucs"] == pytest.approx(m.targets.ucs, rel=0.10)
+    assert got["young_fit"] == pytest.approx(m.targets.young, rel=0.10)
+    assert got["poisson_fit"] == pytest.approx(m.targets.poisson, rel=0.10)
+
+
+@pytest.mark.engine
 def test_flat_joint_medium_retested_meets_ucs_and_t_one_tenth_of_it(tmp_path, cache_dir):
     """The flat joint's point: T = UCS / 10 (the parallel bond stops at T/UCS 0.34)."""
     m = load_material("medium-fj")
