@@ -58,7 +58,7 @@ from scipy.optimize import brentq
 
 from .components.base import Strict
 from .components.material import Material, load_material
-from .errors import InputError, SimulationError
+from .errors import InputError, WallClockLimit
 from .scenes import RunOptions
 
 PSI = 6894.757
@@ -287,11 +287,11 @@ class Calibration:
                 options, budget_limit = replace(options, max_wall_s=left), left
         try:
             run = execute(scenario, overrides, options)
-        except SimulationError as exc:
-            if budget_limit is not None and "wall-clock limit" in str(exc):
-                raise BudgetSpent(f"the time budget of {self.plan.max_wall_s:.0f} s is spent: the test in "
-                                  f"{exc.run_dir} was stopped ({self.tests} tests run)") from exc
-            raise
+        except WallClockLimit as exc:
+            if budget_limit is None:
+                raise
+            raise BudgetSpent(f"the time budget of {self.plan.max_wall_s:.0f} s is spent: the test in "
+                              f"{exc.run_dir} was stopped ({self.tests} tests run)") from exc
         if run.reused:
             self.reused += cost
         else:

@@ -21,7 +21,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Iterable, Optional
 
-from .errors import Interrupted, SimulationError
+from .errors import Interrupted, SimulationError, WallClockLimit
 
 ERROR_FILE = "engine_error.json"
 DONE_FILE = "engine_done.json"
@@ -251,7 +251,7 @@ def run_deck(run_dir: Path, deck: str, styles: Iterable[tuple[str, str]], ranks:
     if rc is None:
         follower = LogFollower(log)
         follower.poll()
-        raise SimulationError(f"stopped at its wall-clock limit of {timeout_s:g} s (at step {follower.step} of "
+        raise WallClockLimit(f"stopped at its wall-clock limit of {timeout_s:g} s (at step {follower.step} of "
                               f"run {follower.runs_seen}; log: {log})", run_dir=run_dir, log_path=log)
     err_file, done_file = run_dir / ERROR_FILE, run_dir / DONE_FILE
     if err_file.exists():

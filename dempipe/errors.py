@@ -23,6 +23,10 @@ class Interrupted(SimulationError):
     calibration stops too rather than going on to its next run."""
 
 
+class WallClockLimit(SimulationError):
+    """A deck ran past its wall-clock limit (`--max-wall`, RunOptions.max_wall_s) and was stopped."""
+
+
 class FileFormatError(DempipeError, ValueError):
     """A file LAMMPS wrote is truncated or not in the format expected: the message names the file
     and the line (text) or byte offset (binary); `path`, `line`, `offset` hold them."""

@@ -167,7 +167,6 @@ class CuttingScene(OnSpecimen):
                 "disk_mass": cut.mass / len(points), "force_per_disk": -cut.wob / len(points),
                 "kn": kc, "kt": kc / material.contact.stiffness_ratio, "friction": cut.friction,
                 "edge_offset_x": x0 - cx, "edge_offset_y": y0 - cy, "x_cm0": cx,
-                "v_start": ramp[0][0] if ramp else cut.vx,
                 "ramp": [{"vx": v, "steps": n} for v, n in ramp],
             },
             "container": {"kn": kw, "restitution": material.contact.restitution,

@@ -59,11 +59,10 @@ def test_ucs_counts_segment_cracks_from_the_plugin_record(tmp_path, cache_dir):
 
 
 def flat_joint_cut(tmp_path, cache_dir, *extra):
-    from tests.conftest import ROCK
-    from tests.scenes.test_cutting import SMALL_CUT
+    """The scenes' small test cut on medium-fj (later overrides win over the test rock's)."""
+    from tests.scenes.test_cutting import cut
 
-    cut = [o for o in SMALL_CUT if o != ROCK and not o.startswith("cutter.wob")] + ["material=medium-fj", *extra]
-    return execute("cutting-demo", cut, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)).metrics
+    return cut(tmp_path, cache_dir, "material=medium-fj", *extra).metrics
 
 
 def test_cutting_runs_on_a_flat_joint_rock_in_depth_mode(tmp_path, cache_dir):

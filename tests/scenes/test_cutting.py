@@ -80,7 +80,7 @@ def test_an_entry_ramp_is_in_the_deck_only_when_asked_for_and_only_in_force_mode
     plain = resolve("cutting-demo", SMALL_CUT).prepared.decks["in.lammps"]
     ramped = resolve("cutting-demo", SMALL_CUT + ["cutter.entry_ramp_time=2e-3"]).prepared.decks["in.lammps"]
     assert "NULL NULL units box" not in plain and plain.count("\nrun ") == 2  # run 0, then the cut
-    assert ramped.count("NULL NULL units box") == 19 and ramped.count("\nrun ") == 2 + 19
+    assert ramped.count("NULL NULL units box") == 20 and ramped.count("\nrun ") == 2 + 19  # each stage, then vx
     with pytest.raises(InputError, match=r"cutter\.entry_ramp_time"):
         execute("cutting-demo", SMALL_CUT + ["cutter.control=depth", "cutter.entry_ramp_time=2e-3"],
                 RunOptions(runs_dir=tmp_path / "runs"))
