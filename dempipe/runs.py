@@ -46,7 +46,20 @@ def _drop_none(obj):
     return obj
 
 
-def _pid_alive(pid: int) -> bool:
+def _pid_start(pid: int) -> int | None:
+    """When process `pid` started (clock ticks since boot, field 22 of /proc/PID/stat), or None
+    where there is no /proc. With the pid it names a process: a pid is reused after its process
+    ends (or after a reboot), its start time is not."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+        return int(stat[stat.rindex(")") + 2:].split()[19])  # after "(comm) ": field 3 onwards
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def _pid_alive(pid: int, start: int | None = None) -> bool:
+    """Whether the process that wrote a status lives: its pid exists and, where the status says
+    when it started, it started then (so a later process given the same pid is not it)."""
     if pid <= 0:
         return False  # os.kill(-1, 0) would ask about every process
     try:
@@ -54,7 +67,10 @@ def _pid_alive(pid: int) -> bool:
     except ProcessLookupError:
         return False
     except PermissionError:
-        return True
+        pass
+    if start is not None:
+        now = _pid_start(pid)
+        return now is None or now == start
     return True
 
 
@@ -68,9 +84,11 @@ def read_status(run_dir: Path) -> dict:
         if not isinstance(status, dict) or not isinstance(status.get("state"), str):
             raise ValueError("no state in it")
         pid = int(status.get("pid", -1))
+        start = status.get("pid_start")
+        start = None if start is None else int(start)
     except (ValueError, TypeError, OSError) as exc:  # JSON and UTF-8 errors are ValueErrors
         return {"state": "damaged", "reason": f"{STATUS} is not a status record ({exc})"}
-    if status.get("state") == "running" and not _pid_alive(pid):
+    if status.get("state") == "running" and not _pid_alive(pid, start):
         status = dict(status, state="interrupted", reason="the process running it is gone")
     if status.get("state") == "done" and not (Path(run_dir) / METRICS).exists():
         status = dict(status, state="incomplete", reason="status done but metrics.json missing")
@@ -78,7 +96,8 @@ def read_status(run_dir: Path) -> dict:
 
 
 def write_status(run_dir: Path, state: str, **info) -> None:
-    status = {"state": state, "pid": os.getpid(), "time": time.strftime("%Y-%m-%dT%H:%M:%S"), **info}
+    status = {"state": state, "pid": os.getpid(), "pid_start": _pid_start(os.getpid()),
+              "time": time.strftime("%Y-%m-%dT%H:%M:%S"), **info}
     text = json.dumps(status, indent=2)
     path, tmp = Path(run_dir) / STATUS, Path(run_dir) / (STATUS + ".tmp")
     try:

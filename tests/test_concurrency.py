@@ -54,7 +54,7 @@ def test_a_folder_whose_owner_is_alive_is_never_moved(tmp_path):
     import sys
 
     from dempipe.cli import app
-    from dempipe.runs import resolve, write_status
+    from dempipe.runs import _pid_start, resolve, write_status
     from typer.testing import CliRunner
 
     runs, cache = tmp_path / "runs", tmp_path / "cache"
@@ -64,7 +64,7 @@ def test_a_folder_whose_owner_is_alive_is_never_moved(tmp_path):
     try:
         write_status(folder, "running")
         status = json.loads((folder / "status.json").read_text())
-        (folder / "status.json").write_text(json.dumps(dict(status, pid=owner.pid)))
+        (folder / "status.json").write_text(json.dumps(dict(status, pid=owner.pid, pid_start=_pid_start(owner.pid))))
         result = CliRunner().invoke(app, run_args(runs, cache))
         assert result.exit_code == 2 and f"being run by process {owner.pid}" in result.output
         assert [p.name for p in runs.iterdir() if p.is_dir()] == [folder.name]  # not moved aside
@@ -72,3 +72,27 @@ def test_a_folder_whose_owner_is_alive_is_never_moved(tmp_path):
     finally:
         owner.kill()
         owner.wait()
+
+
+def test_a_running_status_whose_pid_now_names_another_process_reads_interrupted(tmp_path):
+    """A pid is reused (after its process died, or a reboot): the status records when its process
+    started, and a live process with that pid but another start time is not the owner."""
+    import subprocess
+    import sys
+
+    from dempipe.runs import _pid_start, read_status, write_status
+
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"])
+    try:
+        write_status(tmp_path, "running")
+        status = json.loads((tmp_path / "status.json").read_text())
+        start = _pid_start(other.pid)
+        assert start is not None  # Linux: /proc is there
+        (tmp_path / "status.json").write_text(json.dumps(dict(status, pid=other.pid, pid_start=start)))
+        assert read_status(tmp_path)["state"] == "running"
+        (tmp_path / "status.json").write_text(json.dumps(dict(status, pid=other.pid, pid_start=start - 1)))
+        after = read_status(tmp_path)
+        assert after["state"] == "interrupted" and "gone" in after["reason"]
+    finally:
+        other.kill()
+        other.wait()

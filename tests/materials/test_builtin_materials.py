@@ -2,6 +2,9 @@
 docs/calibration.md): re-tested from the shipped file, the medium concrete meets its UCS, E and nu
 targets within the calibration tolerance, in the same test `dempipe run ucs` runs."""
 
+import datetime
+import os
+
 import pytest
 
 from dempipe.components.material import load_material
@@ -24,12 +27,48 @@ def test_the_weak_flat_joint_rocks_say_they_are_not_calibrated_for_the_element_m
     assert builtin_materials()[name].read_text().startswith("# NOT CALIBRATED")
 
 
+# The re-tests below run a UCS (and for medium-fj a tension) test each, 14-28 s apiece on 2 cores:
+# all five cost ~105 s of the suite. CI runs a rotating subset: the demo's rock (medium) every
+# time, and one of the others chosen by the day (the date's ordinal modulo 4), so every rock is
+# re-tested every four days. `DEMPIPE_MATERIALS=all pytest tests/materials` runs them all;
+# `DEMPIPE_MATERIALS=weak,carthage` picks; `python benchmarks/materials_retest.py` runs them all
+# and writes benchmarks/materials-retest.md (values against targets).
+ALWAYS = ["medium"]
+ROTATING = ["weak", "strong", "carthage", "medium-fj"]
+
+
+def selected(today: datetime.date | None = None) -> list[str]:
+    """The rocks this run re-tests (above)."""
+    choice = os.environ.get("DEMPIPE_MATERIALS", "rotate").strip()
+    if choice == "all":
+        return ALWAYS + ROTATING
+    if choice == "rotate":
+        return ALWAYS + [ROTATING[(today or datetime.date.today()).toordinal() % len(ROTATING)]]
+    names = [n.strip() for n in choice.split(",") if n.strip()]
+    unknown = set(names) - set(ALWAYS + ROTATING)
+    if unknown:
+        raise pytest.UsageError(f"DEMPIPE_MATERIALS names {sorted(unknown)}; allowed: all, rotate, or some of "
+                                f"{ALWAYS + ROTATING}")
+    return names
+
+
+def needs_retest(name: str) -> None:
+    if name not in selected():
+        pytest.skip(f"{name}: not in today's rotating subset {selected()} (DEMPIPE_MATERIALS=all runs it)")
+
+
+def test_the_rotation_re_tests_every_rock_within_four_days():
+    days = [datetime.date(2026, 12, 17) + datetime.timedelta(d) for d in range(len(ROTATING))]
+    assert set().union(*(selected(d) for d in days)) == set(ALWAYS + ROTATING)
+
+
 @pytest.mark.engine
 @pytest.mark.parametrize("name", ["weak", "medium", "strong"])
 def test_the_parallel_bond_concretes_retested_from_their_files_meet_ucs_e_nu(name, tmp_path, cache_dir):
     """dem/parallel (the seed's parallel bond), calibrated at the scenes' defaults (the UCS test
     `dempipe run ucs` runs, mid-height gauge): re-tested from the shipped file, each meets UCS, E
     and nu within the calibration tolerance, 10 % (each file's comments say what it reached)."""
+    needs_retest(name)
     m = load_material(name)
     assert m.bond.model == "parallel"
     got = execute("ucs", [f"material={name}"], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)).metrics
@@ -41,6 +80,7 @@ def test_the_parallel_bond_concretes_retested_from_their_files_meet_ucs_e_nu(nam
 @pytest.mark.engine
 def test_carthage_retested_meets_the_seeds_ucs(tmp_path, cache_dir):
     """Chapter 4's rock on dem/parallel: UCS 115 MPa (the seed's), within the calibration tolerance."""
+    needs_retest("carthage")
     m = load_material("carthage")
     assert m.bond.model == "parallel" and m.targets.ucs == 115e6
     got = execute("ucs", ["material=carthage"], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)).metrics
@@ -50,6 +90,7 @@ def test_carthage_retested_meets_the_seeds_ucs(tmp_path, cache_dir):
 @pytest.mark.engine
 def test_flat_joint_medium_retested_meets_ucs_and_t_one_tenth_of_it(tmp_path, cache_dir):
     """The flat joint's point: T = UCS / 10 (the parallel bond stops at T/UCS 0.34)."""
+    needs_retest("medium-fj")
     m = load_material("medium-fj")
     opts = RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)
     ucs = execute("ucs", ["material=medium-fj"], opts).metrics["ucs_Pa"]
