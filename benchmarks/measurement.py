@@ -44,8 +44,13 @@ def demo(ranks: int, cache: Path, runs: Path) -> tuple[float, dict]:
                          capture_output=True, text=True, env=dict(os.environ, DEMPIPE_CACHE=str(cache)))
     wall = time.perf_counter() - t0
     folder = Path(res.stdout.strip().splitlines()[-1]) if res.returncode == 0 else None
-    metrics = json.loads((folder / "metrics.json").read_text()) if folder else {"error": res.stderr[-300:]}
-    return wall, metrics
+    if folder:
+        return wall, json.loads((folder / "metrics.json").read_text())
+    # a failed run names its folder last; its status says why
+    last = res.stderr.strip().splitlines()[-1] if res.stderr.strip() else "no output"
+    failed = Path(last.rsplit(": ", 1)[-1]) / "status.json"
+    reason = json.loads(failed.read_text()).get("reason", last) if failed.exists() else last
+    return wall, {"error": " ".join(str(reason).split())[:300]}
 
 
 def main(argv: list[str]) -> None:
@@ -67,7 +72,7 @@ def main(argv: list[str]) -> None:
             for kind in ("cold", "warm"):
                 wall, m = demo(ranks, cache, work / "runs")
                 if "error" in m:
-                    lines.append(f"| {ranks} | {kind} | {wall:.1f} | failed: {m['error'].strip().splitlines()[-1]} | | |")
+                    lines.append(f"| {ranks} | {kind} | {wall:.1f} | failed: {m['error']} | | |")
                     continue
                 lines.append(f"| {ranks} | {kind} | {wall:.1f} | {m['mse_x_Pa'] * 1e-6:.3g} ± {m['mse_x_Pa_ci95'] * 1e-6:.2g} | "
                              f"{m['mean_doc_m'] * 1e3:.3g} ± {m['mean_doc_m_ci95'] * 1e3:.2g} | {m.get('fy_over_wob', float('nan')):.2f} |")

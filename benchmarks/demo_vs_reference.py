@@ -1,0 +1,93 @@
+"""The demo against its measurement-grade reference (issue 14 item 6), both as replicates:
+
+    python benchmarks/demo_vs_reference.py [RUNS] > benchmarks/demo-vs-reference.md
+
+runs `dempipe run cutting-demo --replicates 10 --jobs 2` and `dempipe run cutting-reference
+--replicates 4 --jobs 2` into RUNS (default: a scratch folder; done replicates are reused) and
+writes, per time-averaged metric, each one's pooled mean with its between-replicate 95 % interval
+(Student t) and the replicates it stands on, the demo's difference from the reference, whether
+that difference is beyond the combined interval (sqrt(ci_demo^2 + ci_ref^2)) and whether it is
+within the issue's 15 %; then each reference replicate's depth of cut in minimum diameters and
+its steady length (the grade's two conditions: >= 10 and >= 50 mm)."""
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import os
+import pathlib
+import platform
+import subprocess
+import sys
+import tempfile
+
+import pandas as pd
+
+DEMO, REFERENCE = ("cutting-demo", 10), ("cutting-reference", 4)
+METRICS = [("mse_x_Pa", "MSE_x", 1e-6, "MPa"), ("mse_total_Pa", "MSE_total", 1e-6, "MPa"),
+           ("mse_total_work_Pa", "MSE_total (work)", 1e-6, "MPa"), ("mean_doc_m", "DOC", 1e3, "mm"),
+           ("mean_fx_N_per_m", "mean Fx", 1e-3, "kN/m"), ("mean_fy_N_per_m", "mean Fy", 1e-3, "kN/m"),
+           ("rop_m_per_h", "ROP", 1, "m/h"), ("mrr_m2_per_s", "MRR", 1e6, "mm^2/s")]
+TARGET = 0.15  # the issue's: the demo within 15 % of the reference
+
+
+def replicates(runs: pathlib.Path, scenario: str, n: int) -> pathlib.Path:
+    """The summary folder of `dempipe run SCENARIO --replicates N --jobs 2` (its last line)."""
+    res = subprocess.run([sys.executable, "-m", "dempipe.cli", "run", scenario, "--replicates", str(n), "--jobs", "2",
+                          "--runs-dir", str(runs), "--no-figures", "--quiet"], capture_output=True, text=True)
+    last = res.stdout.strip().splitlines()[-1] if res.stdout.strip() else ""
+    if not (pathlib.Path(last) / "summary.json").exists():
+        sys.exit(f"{scenario}: no summary (exit {res.returncode}): {res.stderr[-2000:]}")
+    return pathlib.Path(last)
+
+
+def fmt(m: dict, scale: float) -> str:
+    half = m.get("ci95")
+    half = "-" if half is None or not math.isfinite(half) else f"{abs(half * scale):.3g}"
+    return f"{m['mean'] * scale:.4g} ± {half} ({m['n']})"
+
+
+def render(demo: pathlib.Path, ref: pathlib.Path) -> str:
+    d, r = (json.loads((p / "summary.json").read_text()) for p in (demo, ref))
+    rows = ["| metric | demo: mean ± 95 % (replicates) | reference: mean ± 95 % (replicates) | demo - reference "
+            "| beyond the combined CI | within 15 % |", "|---|---|---|---|---|---|"]
+    for key, label, scale, unit in METRICS:
+        if key not in d["metrics"] or key not in r["metrics"]:
+            continue
+        dm, rm = d["metrics"][key], r["metrics"][key]
+        diff = dm["mean"] - rm["mean"]
+        halves = [m.get("ci95") for m in (dm, rm)]
+        combined = math.sqrt(sum(h * h for h in halves)) if all(h is not None and math.isfinite(h) for h in halves) else math.nan
+        beyond = "-" if not math.isfinite(combined) else ("yes" if abs(diff) > combined else "no")
+        rel = diff / rm["mean"] if rm["mean"] else math.nan
+        rows.append(f"| {label} ({unit}) | {fmt(dm, scale)} | {fmt(rm, scale)} | {diff * scale:+.3g} ({100 * rel:+.0f} %) "
+                    f"| {beyond} | {'yes' if abs(rel) <= TARGET else 'no'} |")
+    table = pd.read_csv(ref / "replicates.csv")
+    scen = json.loads((ref / "study.json").read_text())
+    from dempipe.runs import resolve
+
+    d_min = resolve(scen["scenario"], scen.get("set", [])).scenario.rock.min_diameter
+    grade = ["| reference replicate (rock.seed) | state | DOC / minimum diameter | steady window (mm) |", "|---|---|---|---|"]
+    for _, row in table.iterrows():
+        if row["state"] == "done":
+            grade.append(f"| {row['seed']} | done | {row['mean_doc_m'] / d_min:.1f} | "
+                         f"{1e3 * row['x_start_m']:.1f}-{1e3 * row['x_end_m']:.1f} ({1e3 * (row['x_end_m'] - row['x_start_m']):.0f}) |")
+        else:
+            grade.append(f"| {row['seed']} | {row['state']}: {' '.join(str(row.get('reason', '')).split())[:160]} | | |")
+    failed = lambda s, name: "".join(f"\n{name} replicate {f['replicate']} (rock.seed = {f['seed']}) failed: "
+                                    f"{' '.join(str(f['reason']).split())[:200]}" for f in s["failed"])
+    head = (f"Written by `python benchmarks/demo_vs_reference.py` on "
+            f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
+            f"{os.cpu_count()} cores, 1 rank a replicate, 2 at a time): `cutting-demo` ({d['replicates_done']} of "
+            f"{d['replicates']} replicates done) against `cutting-reference` ({r['replicates_done']} of "
+            f"{r['replicates']}), each pooled over the replicates that finished (Student t, 95 %).\n")
+    return (head + "\n" + "\n".join(rows) + "\n" + failed(d, "demo") + failed(r, "reference") + "\n\n"
+            + "The reference's grade (issue 14: DOC >= 10 minimum diameters, >= 50 mm of steady cut):\n\n"
+            + "\n".join(grade) + "\n")
+
+
+if __name__ == "__main__":
+    runs = pathlib.Path(sys.argv[1]) if len(sys.argv) > 1 else pathlib.Path(tempfile.mkdtemp(prefix="dempipe-ref-"))
+    demo = replicates(runs, *DEMO)
+    ref = replicates(runs, *REFERENCE)
+    sys.stdout.write(render(demo, ref))
