@@ -8,7 +8,9 @@ writes, per time-averaged metric, each one's pooled mean with its between-replic
 (Student t) and the replicates it stands on, the demo's difference from the reference, whether
 that difference is beyond the combined interval (sqrt(ci_demo^2 + ci_ref^2)) and whether it is
 within the issue's 15 %; then each reference replicate's depth of cut in minimum diameters and
-its steady length (the grade's two conditions: >= 10 and >= 50 mm)."""
+its steady length (the grade's two conditions: >= 10 and >= 50 mm). The reference cuts in depth
+mode at the demo's depth of cut (its scenario file says why): its DOC is the set depth, and its
+mean Fy is the WOB that depth takes on the finer rock."""
 from __future__ import annotations
 
 import datetime
@@ -27,7 +29,9 @@ DEMO, REFERENCE = ("cutting-demo", 10), ("cutting-reference", 4)
 METRICS = [("mse_x_Pa", "MSE_x", 1e-6, "MPa"), ("mse_total_Pa", "MSE_total", 1e-6, "MPa"),
            ("mse_total_work_Pa", "MSE_total (work)", 1e-6, "MPa"), ("mean_doc_m", "DOC", 1e3, "mm"),
            ("mean_fx_N_per_m", "mean Fx", 1e-3, "kN/m"), ("mean_fy_N_per_m", "mean Fy", 1e-3, "kN/m"),
-           ("rop_m_per_h", "ROP", 1, "m/h"), ("mrr_m2_per_s", "MRR", 1e6, "mm^2/s")]
+           ("mrr_m2_per_s", "MRR", 1e6, "mm^2/s")]
+# not ROP: Appendix C's 2D ROP is the window's mean DOC over the window's duration, so it falls as
+# the window grows, and the reference's windows are 2-3 times the demo's
 TARGET = 0.15  # the issue's: the demo within 15 % of the reference
 
 

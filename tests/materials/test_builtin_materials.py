@@ -10,6 +10,7 @@ import pytest
 from dempipe.components.material import load_material
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
+from tests.scenes.conftest import concurrently
 
 
 @pytest.mark.parametrize("name", ["weak", "medium", "medium-rotational", "strong", "carthage", "medium-fj", "strong-fj"])
@@ -92,9 +93,11 @@ def test_flat_joint_medium_retested_meets_ucs_and_t_one_tenth_of_it(tmp_path, ca
     """The flat joint's point: T = UCS / 10 (the parallel bond stops at T/UCS 0.34)."""
     needs_retest("medium-fj")
     m = load_material("medium-fj")
-    opts = RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)
-    ucs = execute("ucs", ["material=medium-fj"], opts).metrics["ucs_Pa"]
-    tensile = execute("tension", ["material=medium-fj"], opts).metrics["tensile_strength_Pa"]
+    # side by side on the 2 cores, each in its own runs folder
+    ucs, tensile = concurrently(
+        lambda: execute("ucs", ["material=medium-fj"], RunOptions(runs_dir=tmp_path / "u", cache_dir=cache_dir)),
+        lambda: execute("tension", ["material=medium-fj"], RunOptions(runs_dir=tmp_path / "t", cache_dir=cache_dir)))
+    ucs, tensile = ucs.metrics["ucs_Pa"], tensile.metrics["tensile_strength_Pa"]
     assert ucs == pytest.approx(m.targets.ucs, rel=0.10)
     assert tensile == pytest.approx(m.targets.tensile, rel=0.10)
     assert tensile / ucs == pytest.approx(0.1, rel=0.15)

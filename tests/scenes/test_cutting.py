@@ -10,6 +10,7 @@ from dempipe.io.dump import read_dump
 from dempipe.io.fix_print import read_fix_print
 from dempipe.runs import execute, resolve
 from tests.conftest import ROCK
+from tests.scenes.conftest import concurrently
 from dempipe.scenes import RunOptions
 
 SMALL_CUT = [
@@ -119,8 +120,11 @@ def test_an_entry_ramp_raises_vx_in_equal_steps_and_the_cut_still_ends_at_its_st
 @pytest.mark.engine
 def test_depth_of_cut_grows_with_wob(tmp_path, cache_dir):
     docs = []
-    for wob in (1e4, 4e4, 1.6e5):
-        folder = cut_folder(tmp_path / f"w{wob:g}", cache_dir, f"cutter.wob={wob}")
+    # side by side on the 2 cores, each in its own runs folder (one generates the specimen, the
+    # others wait on its cache entry and load it)
+    folders = concurrently(*[lambda wob=wob: cut_folder(tmp_path / f"w{wob:g}", cache_dir, f"cutter.wob={wob}")
+                             for wob in (1e4, 4e4, 1.6e5)])
+    for folder in folders:
         s = read_fix_print(folder / "cutting_series.txt")
         surface = json.loads((folder / "cutting_start.json").read_text())["surface_y"]
         docs.append(surface - tail_mean(s, "y"))
@@ -130,8 +134,9 @@ def test_depth_of_cut_grows_with_wob(tmp_path, cache_dir):
 @pytest.mark.engine
 def test_depth_mode_force_grows_with_depth(tmp_path, cache_dir):
     fy = []
-    for depth in (3e-4, 1.2e-3):
-        run = cut(tmp_path / f"d{depth:g}", cache_dir, "cutter.control=depth", f"cutter.depth={depth}")
+    runs = concurrently(*[lambda depth=depth: cut(tmp_path / f"d{depth:g}", cache_dir, "cutter.control=depth",
+                                                  f"cutter.depth={depth}") for depth in (3e-4, 1.2e-3)])
+    for run in runs:
         s = read_fix_print(run.path / "cutting_series.txt")
         assert np.allclose(s["vx"], 1.0) and np.ptp(s["y"]) < 1e-12  # the prescribed path
         fy.append(tail_mean(s, "fy", 0.3))
