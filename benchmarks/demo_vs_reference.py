@@ -2,7 +2,7 @@
 
     python benchmarks/demo_vs_reference.py [RUNS] > benchmarks/demo-vs-reference.md
 
-runs `dempipe run cutting-demo --replicates 10 --jobs 2` and `dempipe run cutting-reference
+runs the replicates of `dempipe run cutting-demo --replicates 10 --jobs 2` and `dempipe run cutting-reference
 --replicates 4 --jobs 2` into RUNS (default: a scratch folder; done replicates are reused) and
 writes, per time-averaged metric, each one's pooled mean with its between-replicate 95 % interval
 (Student t) and the replicates it stands on, the demo's difference from the reference, whether
@@ -19,7 +19,6 @@ import math
 import os
 import pathlib
 import platform
-import subprocess
 import sys
 import tempfile
 
@@ -36,13 +35,11 @@ TARGET = 0.15  # the issue's: the demo within 15 % of the reference
 
 
 def replicates(runs: pathlib.Path, scenario: str, n: int) -> pathlib.Path:
-    """The summary folder of `dempipe run SCENARIO --replicates N --jobs 2` (its last line)."""
-    res = subprocess.run([sys.executable, "-m", "dempipe.cli", "run", scenario, "--replicates", str(n), "--jobs", "2",
-                          "--runs-dir", str(runs), "--no-figures", "--quiet"], capture_output=True, text=True)
-    last = res.stdout.strip().splitlines()[-1] if res.stdout.strip() else ""
-    if not (pathlib.Path(last) / "summary.json").exists():
-        sys.exit(f"{scenario}: no summary (exit {res.returncode}): {res.stderr[-2000:]}")
-    return pathlib.Path(last)
+    """The summary folder of `dempipe run SCENARIO --replicates N --jobs 2 --runs-dir RUNS`."""
+    from dempipe.replicates import run_replicates
+    from dempipe.scenes import RunOptions
+
+    return run_replicates(scenario, n=n, jobs=2, options=RunOptions(runs_dir=runs)).path
 
 
 def fmt(m: dict, scale: float) -> str:

@@ -4,8 +4,8 @@ them: tests/materials/test_builtin_materials.py says which), written as a table:
     python benchmarks/materials_retest.py [OUT] > benchmarks/materials-retest.md
 
 Per rock: `dempipe run ucs --set material=NAME` at the scenes' defaults and, where the re-test
-checks the tensile strength (medium-fj), `dempipe run tension`; the properties the re-test asserts,
-each against the file's targets with the re-test's tolerance (10 %). OUT (default: a scratch folder) holds the runs."""
+checks the tensile strength, `dempipe run tension`; the properties the re-test holds (the test
+module's RETESTS), each against the file's targets with the re-test's tolerance (10 %). OUT (default: a scratch folder) holds the runs."""
 from __future__ import annotations
 
 import datetime
@@ -17,33 +17,25 @@ import sys
 import tempfile
 
 TOLERANCE = 0.10  # the re-test's (tests/materials/test_builtin_materials.py)
-TENSION = {"medium-fj"}
 
 
 def measure(out: pathlib.Path) -> list[dict]:
     from dempipe.components.material import load_material
     from dempipe.runs import execute
     from dempipe.scenes import RunOptions
-    from tests.materials.test_builtin_materials import ALWAYS, ROTATING
+    from tests.materials.test_builtin_materials import RETESTS
 
     opts = RunOptions(runs_dir=out / "runs", cache_dir=out / "cache")
     rows = []
-    for name in ALWAYS + ROTATING:
+    for name, held in RETESTS.items():
         m = load_material(name)
-        runs = [execute("ucs", [f"material={name}"], opts)]
-        u = runs[0].metrics
-        got = {"ucs": (u["ucs_Pa"], m.targets.ucs)}
-        # what each re-test asserts: carthage holds the seed's UCS only (the seed gives no E or nu
-        # for it); a flat-joint rock's E and nu are calibrated on strong bonds (docs/calibration.md),
-        # so its re-test holds UCS and T
-        if m.bond.model == "parallel" and name != "carthage":
-            got["young"] = (u["young_fit_Pa"], m.targets.young)
-            got["poisson"] = (u["poisson_fit"], m.targets.poisson)
-        if name in TENSION:
-            runs.append(execute("tension", [f"material={name}"], opts))
-            got["tensile"] = (runs[-1].metrics["tensile_strength_Pa"], m.targets.tensile)
+        runs = {"ucs": execute("ucs", [f"material={name}"], opts)}
+        if any(target == "tensile" for target, _ in held):
+            runs["tension"] = execute("tension", [f"material={name}"], opts)
+        metrics = {k: v for run in runs.values() for k, v in run.metrics.items()}
+        got = {target: (metrics[metric], getattr(m.targets, target)) for target, metric in held}
         # the tests' own wall time, from their folders (a reused folder keeps the time it took)
-        wall = sum(json.loads((r.path / "status.json").read_text())["wall_time_s"] for r in runs)
+        wall = sum(json.loads((r.path / "status.json").read_text())["wall_time_s"] for r in runs.values())
         rows.append({"name": name, "model": m.bond.model, "got": got, "wall_s": wall})
     return rows
 

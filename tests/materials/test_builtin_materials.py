@@ -34,8 +34,15 @@ def test_the_weak_flat_joint_rocks_say_they_are_not_calibrated_for_the_element_m
 # re-tested every four days. `DEMPIPE_MATERIALS=all pytest tests/materials` runs them all;
 # `DEMPIPE_MATERIALS=weak,carthage` picks; `python benchmarks/materials_retest.py` runs them all
 # and writes benchmarks/materials-retest.md (values against targets).
+# What each rock's re-test holds against its material file's targets, as (target, metric) pairs
+# (benchmarks/materials_retest.py reads this table): carthage only the seed's UCS (the seed gives
+# no E or nu for it); a flat-joint rock's E and nu are calibrated on strong bonds
+# (docs/calibration.md), so its re-test holds UCS and T (a tension test).
+RETESTS = {name: (("ucs", "ucs_Pa"), ("young", "young_fit_Pa"), ("poisson", "poisson_fit"))
+           for name in ("medium", "weak", "strong")}
+RETESTS |= {"carthage": (("ucs", "ucs_Pa"),), "medium-fj": (("ucs", "ucs_Pa"), ("tensile", "tensile_strength_Pa"))}
 ALWAYS = ["medium"]
-ROTATING = ["weak", "strong", "carthage", "medium-fj"]
+ROTATING = [name for name in RETESTS if name not in ALWAYS]  # weak, strong, carthage, medium-fj
 
 
 def selected(today: datetime.date | None = None) -> list[str]:
@@ -54,8 +61,9 @@ def selected(today: datetime.date | None = None) -> list[str]:
 
 
 def needs_retest(name: str) -> None:
-    if name not in selected():
-        pytest.skip(f"{name}: not in today's rotating subset {selected()} (DEMPIPE_MATERIALS=all runs it)")
+    today = selected()
+    if name not in today:
+        pytest.skip(f"{name}: not in today's rotating subset {today} (DEMPIPE_MATERIALS=all runs it)")
 
 
 def test_the_rotation_re_tests_every_rock_within_four_days():
