@@ -73,7 +73,9 @@ class CalibrationPlan(Strict):
     tolerance: float = Field(0.10, gt=0, lt=1, description="relative tolerance on UCS, E, nu and T, -")
     angle_tolerance_deg: float = Field(5.0, gt=0, le=45, description="tolerance on the friction angle, degrees")
     aim: float = Field(0.5, gt=0, le=1, description="each search stops within aim x tolerance, leaving room for the re-test, -")
-    budget: int = Field(25, ge=1, le=1000, description="simulated tests at most (a confined test counts one per pressure)")
+    budget: int = Field(25, ge=1, le=1000, description="simulated tests at most (a confined test counts one per pressure, an averaged test one per specimen)")
+    seeds: int = Field(1, ge=1, le=20, description="specimens (rock.seed = the scenario's seed, +1, ...) each test is averaged over: a smoother search where one packing's fracture is chaotic, at seeds x the cost, -")
+    jobs: int = Field(1, ge=1, le=64, description="averaged specimens run at once (one LAMMPS process each), -")
     rounds: int = Field(3, ge=1, le=20, description="passes through the steps at most")
     max_wall_s: Optional[float] = Field(None, gt=0, description="the time budget, s (none: no limit): no test starts after it, and the test running then is stopped")
     pressures: list[float] = Field([0.0, 2000 * PSI], min_length=2, description="confining pressures of the friction step, Pa")
@@ -125,6 +127,15 @@ class Micro:
         return cls(m.contact.modulus, m.contact.stiffness_ratio, m.bond.tensile_strength,
                    m.bond.shear_strength, m.bond.joint_friction if flat else m.contact.friction,
                    m.bond.bonded_fraction, m.bond.gapped_fraction)
+
+
+def strong_bond_test(base: Material, micro: Micro, plan: CalibrationPlan) -> tuple[float, list[str]]:
+    """The stiffness test of seed 6.2 steps 1-2: the bond strengths' factor (plan.strong_factor,
+    within what a material file allows, 1e11 Pa) and the UCS scene's overrides (a strain limit of
+    plan.stiffness_strain x the target UCS / E, so the test ends in the elastic range)."""
+    factor = min(plan.strong_factor, 1e11 / max(micro.tensile_strength, micro.shear_strength))
+    peak_strain = base.targets.ucs / (base.targets.young or base.contact.modulus)
+    return factor, [f"loading.strain_limit={plan.stiffness_strain * peak_strain!r}"]
 
 
 def is_flat_joint(m: Material) -> bool:
@@ -269,15 +280,25 @@ class Calibration:
         return path
 
     def _run(self, scenario: str, material: Material, extra: list[str], cost: int) -> dict:
+        """One test; with `plan.seeds` > 1, the mean over that many specimens (one packing each),
+        `plan.jobs` at a time, with the specimens' standard deviation of each averaged metric."""
+        from concurrent.futures import ThreadPoolExecutor
+
         from .runs import execute, read_status, resolve
 
         overrides = [f"material={self._material_file(material)}", f"rock.min_diameter={self.plan.min_diameter!r}",
                      f"rock.width={self.plan.width!r}", f"rock.height={self.plan.height!r}", *extra]
-        res = resolve(scenario, overrides, self.options.templates)
-        already = read_status(Path(self.options.runs_dir) / res.name)["state"] == "done" and not self.options.force
-        if not already and self.tests + cost > self.plan.budget:
+        if self.plan.seeds > 1:
+            base = int(resolve(scenario, overrides, self.options.templates).scenario.rock.seed)
+            sets = [overrides + [f"rock.seed={base + i}"] for i in range(self.plan.seeds)]
+        else:
+            sets = [overrides]
+        resolved = [resolve(scenario, o, self.options.templates) for o in sets]
+        new = sum(read_status(Path(self.options.runs_dir) / r.name)["state"] != "done" or self.options.force
+                  for r in resolved)
+        if new and self.tests + cost * new > self.plan.budget:
             raise BudgetSpent(f"the budget of {self.plan.budget} tests is spent ({self.tests} run)")
-        if not already and self.plan.max_wall_s is not None and time.time() - self.t0 > self.plan.max_wall_s:
+        if new and self.plan.max_wall_s is not None and time.time() - self.t0 > self.plan.max_wall_s:
             raise BudgetSpent(f"the time budget of {self.plan.max_wall_s:.0f} s is spent ({self.tests} tests run)")
         # the time budget is a hard limit: the test running when it is spent is stopped, whichever
         # of its decks (specimen, test) is running then
@@ -285,18 +306,28 @@ class Calibration:
         if self.plan.max_wall_s is not None:
             deadline = self.t0 + self.plan.max_wall_s
             options = replace(options, deadline=deadline)
-        try:
-            run = execute(scenario, overrides, options)
-        except WallClockLimit as exc:
-            if deadline is None or time.time() < deadline - 0.5:
-                raise  # the deck's own --max-wall stopped it, not the budget
-            raise BudgetSpent(f"the time budget of {self.plan.max_wall_s:.0f} s is spent: the test in "
-                              f"{exc.run_dir} was stopped ({self.tests} tests run)") from exc
-        if run.reused:
-            self.reused += cost
-        else:
-            self.tests += cost
-        return dict(run.metrics, run_dir=str(run.path), reused=run.reused)
+
+        def one(o: list[str]):
+            try:
+                return execute(scenario, o, options)
+            except WallClockLimit as exc:
+                if deadline is None or time.time() < deadline - 0.5:
+                    raise  # the deck's own --max-wall stopped it, not the budget
+                raise BudgetSpent(f"the time budget of {self.plan.max_wall_s:.0f} s is spent: the test in "
+                                  f"{exc.run_dir} was stopped ({self.tests} tests run)") from exc
+
+        with ThreadPoolExecutor(min(self.plan.jobs, len(sets))) as pool:
+            runs = [f.result() for f in [pool.submit(one, o) for o in sets]]
+        for run in runs:
+            if run.reused:
+                self.reused += cost
+            else:
+                self.tests += cost
+        out = dict(average_metrics([r.metrics for r in runs]), run_dir=str(runs[0].path),
+                   reused=all(r.reused for r in runs))
+        if len(runs) > 1:
+            out["specimens"] = [r.path.name for r in runs]
+        return out
 
     def _record(self, step: str, test: str, micro: Micro, factor: float, m: dict) -> None:
         if m.get("reused") and any(r["run"] == Path(m["run_dir"]).name for r in self.rows):
@@ -310,8 +341,9 @@ class Calibration:
             "bonded_ratio": micro.bonded_fraction if self.flat else None,
             "gapped_ratio": micro.gapped_fraction if self.flat else None,
             "E_GPa": _get(m, "young_fit_Pa", 1e-9), "nu_percent": _get(m, "poisson_fit", 100.0),
-            "T_MPa": _get(m, "tensile_strength_Pa", 1e-6),
+            "T_MPa": _get(m, "tensile_strength_Pa", 1e-6), "T_sd_MPa": _get(m, "tensile_strength_Pa_sd", 1e-6),
             "UCS_MPa": _get(m, "ucs_Pa", 1e-6) if factor == 1.0 else None,  # strong bonds: no strength
+            "UCS_sd_MPa": _get(m, "ucs_Pa_sd", 1e-6) if factor == 1.0 else None, "specimens": self.plan.seeds,
             "CCS_MPa": (max(m["peak_axial_stresses_Pa"]) / 1e6) if "peak_axial_stresses_Pa" in m else None,
             "rock_friction_angle_deg": m.get("friction_angle_deg"),
             "tests_so_far": self.tests, "elapsed_s": time.time() - self.t0, "run": Path(m["run_dir"]).name,
@@ -320,18 +352,8 @@ class Calibration:
         self.echo(_format_row(row))
         self._save_table()
 
-    @property
-    def peak_strain(self) -> float:
-        """The target UCS / target E: the strain scale of the compression tests."""
-        t = self.base.targets
-        return t.ucs / (t.young or self.base.contact.modulus)
-
     def ucs(self, step: str, micro: Micro, strong: bool = False) -> dict:
-        # strong bonds: strong_factor x, within what a material file allows (1e11 Pa)
-        factor = min(self.plan.strong_factor, 1e11 / max(micro.tensile_strength, micro.shear_strength)) if strong else 1.0
-        extra = []
-        if strong:
-            extra.append(f"loading.strain_limit={self.plan.stiffness_strain * self.peak_strain!r}")
+        factor, extra = strong_bond_test(self.base, micro, self.plan) if strong else (1.0, [])
         m = self._run("ucs", apply(self.base, micro, factor), extra, 1)
         self._record(step, "ucs-strong" if strong else "ucs", micro, factor, m)
         return m
@@ -667,6 +689,26 @@ class BudgetSpent(Exception):
     pass
 
 
+def average_metrics(per_specimen: list[dict]) -> dict:
+    """The specimens' mean of every numeric metric they all report (element by element for
+    lists of one length, as a confined test's peaks), and `<key>_sd`, the sample standard
+    deviation, for each scalar; one specimen's metrics are returned as they are."""
+    import statistics
+
+    if len(per_specimen) == 1:
+        return dict(per_specimen[0])
+    out: dict = {}
+    for key in per_specimen[0]:
+        values = [m.get(key) for m in per_specimen]
+        if all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values):
+            out[key] = statistics.fmean(values)
+            out[f"{key}_sd"] = statistics.stdev(values)
+        elif all(isinstance(v, list) and len(v) == len(values[0]) and all(isinstance(x, (int, float)) for x in v)
+                 for v in values):
+            out[key] = [statistics.fmean(col) for col in zip(*values)]
+    return out
+
+
 def _with(micro: Micro, **changes) -> Micro:
     d = dict(micro.__dict__)
     d.update(changes)
@@ -685,7 +727,7 @@ UNITS = {"ucs": (1e-6, "MPa"), "young": (1e-9, "GPa"), "poisson": (1.0, "-"), "t
 def summary_markdown(out: dict) -> str:
     """The table the tool prints and saves: target, reached, error, runs, wall time."""
     lines = [f"Calibration of `{out['material']}`: {out['tests']} simulated tests "
-             f"({out['tests_reused']} reused), {out['wall_time_s']:.0f} s; stopped: {out['stop']}.", "",
+             f"({out['tests_reused']} reused), {out['wall_time_s']:.0f} s; stopped: {out['stop']}.{_averaged(out)}", "",
              "| property | target | reached | error | within |", "|---|---|---|---|---|"]
     for r in out["table"]:
         s, unit = UNITS[r["property"]]
@@ -707,6 +749,11 @@ def summary_markdown(out: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _averaged(out: dict) -> str:
+    n = (out.get("plan") or {}).get("seeds", 1)
+    return f" Each test is the mean of {n} specimens (rock.seed 1-{n}); reached values are those means." if n > 1 else ""
+
+
 def _format_row(row: dict) -> str:
     def f(v, fmt):
         return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, fmt)
@@ -722,7 +769,7 @@ def write_material(material: Material, path: Path, result: dict) -> Path:
     """The calibrated material file, headed by what the calibration reached."""
     head = [f"# {material.name}: calibrated by `dempipe calibrate` ({result['tests']} simulated tests, "
             f"{result['wall_time_s']:.0f} s) at min_diameter {result['plan']['min_diameter']} m, "
-            f"specimen {result['plan']['width']} m x {result['plan']['height']} m; stopped: {result['stop']}."]
+            f"specimen {result['plan']['width']} m x {result['plan']['height']} m; stopped: {result['stop']}.{_averaged(result)}"]
     for r in result["table"]:
         s, unit = UNITS[r["property"]]
         got = "-" if r["reached"] is None else f"{r['reached'] * s:.4g}"
@@ -746,6 +793,9 @@ def calibrate(material_ref: str, plan: CalibrationPlan, options: RunOptions, fol
               echo: Callable[[str], None] = print) -> tuple[dict, Material, Path]:
     """Calibrate a material; returns the summary, the calibrated material and the folder holding
     iterations.csv, summary.md/json and the calibrated material file."""
+    from .replicates import check_counts
+
+    check_counts(plan.seeds, plan.jobs, options.ranks, False)  # J x ranks <= cores, J <= seeds
     base = load_material(material_ref)
     t = base.targets
     needs = {"stiffness": t.young is not None or t.poisson is not None, "tensile": t.tensile is not None,

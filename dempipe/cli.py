@@ -176,6 +176,8 @@ def calibrate(material: str = typer.Argument(..., help="built-in material name o
               angle_tolerance: Optional[float] = typer.Option(None, "--angle-tolerance", help="friction angle tolerance, degrees (default 5)"),
               step: List[str] = typer.Option([], "--step", help="run only these steps (stiffness, tensile, ucs, friction; repeatable)"),
               flat_joint_fraction: Optional[str] = typer.Option(None, "--flat-joint-fraction", help="flat joint: the UCS/T step trades bonded joints for slit (default) or gapped ones"),
+              seeds: Optional[int] = typer.Option(None, "--seeds", help="specimens each test is averaged over (rock.seed 1..N; default 1): each costs one test"),
+              jobs: Optional[int] = typer.Option(None, "--jobs", help="averaged specimens run at once (default 1)"),
               out: Optional[Path] = typer.Option(None, "--out", help="also write the calibrated material file here"),
               np: int = typer.Option(1, "--np", help="MPI ranks per test"),
               runs_dir: Path = typer.Option(Path("runs"), "--runs-dir", help="where run folders go"),
@@ -188,7 +190,7 @@ def calibrate(material: str = typer.Argument(..., help="built-in material name o
     try:
         plan = make_plan(min_diameter=resolution, budget=budget, max_wall_s=max_time, tolerance=tolerance,
                          angle_tolerance_deg=angle_tolerance, steps=tuple(step) or None,
-                         flat_joint_fraction=flat_joint_fraction)
+                         flat_joint_fraction=flat_joint_fraction, seeds=seeds, jobs=jobs)
         opts = RunOptions(ranks=np, runs_dir=runs_dir, cache_dir=cache_dir)
         result, mat, folder = run_calibration(material, plan, opts, echo=typer.echo)
     except (InputError, SimulationError) as exc:

@@ -5,7 +5,7 @@ import tomllib
 import pandas as pd
 import pytest
 
-from dempipe.calibrate import (CalibrationPlan, Micro, Unreachable, apply, calibrate, hexagonal_poisson,
+from dempipe.calibrate import (CalibrationPlan, Micro, Unreachable, apply, average_metrics, calibrate, hexagonal_poisson,
                                hexagonal_ratio, make_plan, root_search, summary_markdown)
 from dempipe.components.material import Material, load_material
 from dempipe.errors import InputError
@@ -75,6 +75,8 @@ def test_apply_keeps_the_bond_to_contact_ratios():
     ({"budget": 0}, "budget"),
     ({"tolerance": 1.5}, "tolerance"),
     ({"friction_bounds": (2.0, 0.5)}, "friction_bounds"),
+    ({"seeds": 0}, "seeds"),
+    ({"jobs": 0}, "jobs"),
 ])
 def test_bad_plans_are_refused_naming_the_field(fields, where):
     with pytest.raises(InputError, match=where):
@@ -149,6 +151,8 @@ def test_the_best_complete_retest_is_kept(tmp_path):
     (["medium", "--step", "dance"], "steps"),
     (["no-such-rock"], "material"),
     (["medium-fj", "--flat-joint-fraction", "voids"], "flat_joint_fraction"),
+    (["medium", "--seeds", "21"], "seeds"),
+    (["medium", "--seeds", "2", "--jobs", "64"], "--jobs"),
 ])
 def test_calibrate_cli_refuses_bad_input_and_writes_nothing(tmp_path, args, field):
     from tests.test_cli import dempipe
@@ -184,3 +188,37 @@ def test_the_time_budget_stops_the_test_running_when_it_is_spent(tmp_path, cache
     assert "time budget of 2 s is spent" in result["stop"] and "was stopped" in result["stop"]
     stopped = [json.loads(p.read_text()) for p in (tmp_path / "runs").glob("*/status.json")]
     assert any(s["state"] == "failed" and "wall-clock limit" in s["reason"] for s in stopped)
+
+
+def test_an_averaged_test_is_the_specimens_mean_with_their_sd():
+    """By hand: the mean of 10 and 14 is 12, their sample sd 2 sqrt 2; lists of one length are
+    averaged element by element (a confined test's peaks); a metric one specimen lacks, a flag or
+    a non-finite value is not averaged."""
+    got = average_metrics([{"ucs_Pa": 10.0, "peaks": [1.0, 3.0], "steady": True, "only_one": 1.0, "e": math.nan},
+                           {"ucs_Pa": 14.0, "peaks": [3.0, 5.0], "steady": True, "e": 1.0}])
+    assert got == {"ucs_Pa": 12.0, "ucs_Pa_sd": pytest.approx(2 * math.sqrt(2), rel=1e-12), "peaks": [2.0, 4.0]}
+    one = {"ucs_Pa": 10.0, "steady": True}
+    assert average_metrics([one]) == one
+
+
+@pytest.mark.engine
+def test_a_test_averaged_over_two_specimens_is_their_mean_and_costs_two(tmp_path, cache_dir):
+    """`seeds = 2`: one UCS test of the calibration is the mean of the scene's own runs on
+    rock.seed 1 and 2 (run again here, reused from their folders: the same two runs), two tests
+    of the budget; a second ask of it is reused, costing none."""
+    from dempipe.calibrate import Calibration
+    from dempipe.runs import execute
+
+    plan = CalibrationPlan(min_diameter=1e-3, seeds=2, jobs=2, steps=("ucs",))
+    opts = RunOptions(runs_dir=tmp_path / "runs", cache_dir=cache_dir)
+    cal = Calibration(load_material("medium"), plan, tmp_path / "cal", opts, echo=lambda s: None)
+    m = cal.ucs("ucs", cal.micro)
+    assert cal.tests == 2 and len(m["specimens"]) == 2
+    each = [execute("ucs", [f"material={cal._material_file(cal.base)}", "rock.min_diameter=0.001", "rock.width=0.01",
+                            "rock.height=0.02", f"rock.seed={s}"], opts) for s in (1, 2)]
+    assert all(r.reused for r in each)
+    assert {r.path.name for r in each} == set(m["specimens"])
+    assert m["ucs_Pa"] == pytest.approx((each[0].metrics["ucs_Pa"] + each[1].metrics["ucs_Pa"]) / 2, rel=1e-12)
+    assert each[0].metrics["ucs_Pa"] != each[1].metrics["ucs_Pa"]  # two packings, not one twice
+    cal.ucs("ucs", cal.micro)
+    assert cal.tests == 2 and cal.reused == 2

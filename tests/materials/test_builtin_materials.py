@@ -1,48 +1,125 @@
-"""The built-in materials hold calibrated micro-parameters (`dempipe calibrate`,
-docs/calibration.md): re-tested from the shipped file, the medium concrete meets its UCS, E and nu
-targets within the calibration tolerance, in the same test `dempipe run ucs` runs."""
+"""The built-in materials hold calibrated micro-parameters (`dempipe calibrate`, docs/calibration.md):
+re-tested from the shipped file at the scenes' defaults (no pinned option), each rock meets the
+targets its model reaches, and gives what was measured where its model cannot reach one (issue 15
+item 3).
+
+Tolerances. A re-test runs rock.seed 1, the scenes' default: one packing of a 10 mm x 20 mm
+specimen, whose strength is one draw of a chaotic fracture. tests/data/materials-scatter.json
+(written by `python benchmarks/materials_scatter.py`, which says when, where and how) holds every
+re-test on seeds 1-3 of the same file; benchmarks/materials-scatter.md is its table. So:
+
+* a property the rock is calibrated to (held to "target") must lie within the calibration
+  tolerance (`CalibrationPlan`'s defaults: 10 %, 5 degrees) plus 2 of its measured seed-to-seed
+  standard deviations of the target (a normal draw leaves +- 2 sd once in 22);
+* a property the model cannot reach (held "as measured"; the reason is in RETESTS) must lie within
+  mean +- 3 sd of the three seeds (tests/scatter.py's rule): it still says whether the rock gives
+  what its file's comments promise, and a factor-2 bug in a bond strength leaves the band.
+"""
 
 import datetime
+import hashlib
+import json
 import os
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
 
 import pytest
 
-from dempipe.components.material import load_material
+from dempipe.calibrate import CalibrationPlan, Micro, apply, is_flat_joint, strong_bond_test
+from dempipe.components.material import builtin_materials, load_material
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
-from tests.scenes.conftest import concurrently
+
+SCATTER_FILE = Path(__file__).resolve().parents[1] / "data" / "materials-scatter.json"
+PSI = 6894.757
+PRESSURES = [0.0, 2000 * PSI]  # the calibration's friction step (CalibrationPlan.pressures)
+PLAN = CalibrationPlan()
+TOLERANCE, ANGLE_TOLERANCE = PLAN.tolerance, PLAN.angle_tolerance_deg
+K_TARGET, K_MEASURED = 2.0, 3.0
+
+# the tests behind each property: (case, metric)
+METRIC = {"ucs": ("ucs", "ucs_Pa"), "young": ("ucs", "young_fit_Pa"), "poisson": ("ucs", "poisson_fit"),
+          "tensile": ("tension", "tensile_strength_Pa"), "friction_angle": ("ccs", "friction_angle_deg")}
+# a flat-joint rock's E and nu are calibrated and re-tested on strong bonds (seed 6.2 steps 1-2)
+FLAT_METRIC = METRIC | {"young": ("stiffness", "young_fit_Pa"), "poisson": ("stiffness", "poisson_fit")}
+
+# What each rock's re-test holds, property by property: "target", or "measured" where its model
+# cannot reach the target (the reason, measured, is in its file's comments):
+# - T on the parallel (and bpm/rotational) bond: the UCS/T ceiling (seed 3.5: "the UCS and tensile
+#   strength cannot be tuned separately"); its calibration scaled both strengths to the UCS;
+# - the friction angle on the parallel bond: insensitive to the contact friction (phi 31.1 / 31.7 /
+#   31.5 deg at mu 0.5 / 1.38 / 2.0 on the medium), so never calibrated;
+# - the friction angle on the flat joints: the joint friction that reaches it costs the UCS
+#   (strong-fj: 62.7 deg only at joint friction 0.05, UCS 47.6 MPa against 90).
+PARALLEL = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "measured",
+            "friction_angle": "measured"}
+FLAT = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "target", "friction_angle": "measured"}
+RETESTS = {"medium": PARALLEL, "weak": PARALLEL, "strong": PARALLEL, "medium-rotational": PARALLEL,
+           "carthage": {"ucs": "target"},  # the seed gives chapter 4's rock a UCS alone
+           "medium-fj": FLAT, "strong-fj": FLAT, "weak1-fj": FLAT, "weak2-fj": FLAT}
 
 
-@pytest.mark.parametrize("name", ["weak", "medium", "medium-rotational", "strong", "carthage", "medium-fj", "strong-fj"])
-def test_builtin_materials_are_calibrated(name):
-    assert load_material(name).calibrated, f"{name}: run `dempipe calibrate {name}` and ship the result"
+def retest_cases(name: str, work: Path) -> dict[str, tuple[str, list[str]]]:
+    """The re-tests of one shipped rock at the scenes' defaults: {case: (scenario, overrides)}; a
+    flat-joint rock's strong-bond material is written under `work`."""
+    import tomli_w
+
+    from dempipe.runs import _drop_none
+
+    m = load_material(name)
+    held = RETESTS[name]
+    metric = FLAT_METRIC if is_flat_joint(m) else METRIC
+    wanted = {metric[p][0] for p in held}
+    out = {"ucs": ("ucs", [f"material={name}"])}
+    if "stiffness" in wanted:
+        factor, extra = strong_bond_test(m, Micro.of(m), PLAN)
+        path = work / "materials" / f"{name}-strong.toml"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(tomli_w.dumps(_drop_none(apply(m, Micro.of(m), factor).model_dump(mode="json"))))
+        out["stiffness"] = ("ucs", [f"material={path}", *extra])
+    if "tension" in wanted:
+        out["tension"] = ("tension", [f"material={name}"])
+    if "ccs" in wanted:
+        out["ccs"] = ("ccs", [f"material={name}", f"confinement.pressures=[{','.join(repr(p) for p in PRESSURES)}]"])
+    return out
 
 
-@pytest.mark.parametrize("name", ["weak1-fj", "weak2-fj"])
-def test_the_weak_flat_joint_rocks_say_they_are_not_calibrated_for_the_element_moments(name):
-    """Off their UCS by 15-19 % since the flat joint's elements carry moments
-    (benchmarks/flatjoint-retest.md): shipped marked `calibrated = false`, saying so first."""
-    from dempipe.components.material import builtin_materials
-
-    assert not load_material(name).calibrated
-    assert builtin_materials()[name].read_text().startswith("# NOT CALIBRATED")
+def held_metrics(name: str) -> dict[str, tuple[str, str, str]]:
+    """{property: (case, metric, held to)} of one rock."""
+    metric = FLAT_METRIC if is_flat_joint(load_material(name)) else METRIC
+    return {p: (*metric[p], how) for p, how in RETESTS[name].items()}
 
 
-# The re-tests below run a UCS (and for medium-fj a tension) test each, 14-28 s apiece on 2 cores:
-# all five cost ~105 s of the suite. CI runs a rotating subset: the demo's rock (medium) every
-# time, and one of the others chosen by the day (the date's ordinal modulo 4), so every rock is
-# re-tested every four days. `DEMPIPE_MATERIALS=all pytest tests/materials` runs them all;
-# `DEMPIPE_MATERIALS=weak,carthage` picks; `python benchmarks/materials_retest.py` runs them all
-# and writes benchmarks/materials-retest.md (values against targets).
-# What each rock's re-test holds against its material file's targets, as (target, metric) pairs
-# (benchmarks/materials_retest.py reads this table): carthage only the seed's UCS (the seed gives
-# no E or nu for it); a flat-joint rock's E and nu are calibrated on strong bonds
-# (docs/calibration.md), so its re-test holds UCS and T (a tension test).
-RETESTS = {name: (("ucs", "ucs_Pa"), ("young", "young_fit_Pa"), ("poisson", "poisson_fit"))
-           for name in ("medium", "weak", "strong")}
-RETESTS |= {"carthage": (("ucs", "ucs_Pa"),), "medium-fj": (("ucs", "ucs_Pa"), ("tensile", "tensile_strength_Pa"))}
+def material_digest(name: str) -> str:
+    return hashlib.sha256(builtin_materials()[name].read_bytes()).hexdigest()
+
+
+def scatter(name: str) -> dict:
+    data = json.loads(SCATTER_FILE.read_text())["rocks"]
+    assert name in data and data[name]["material_sha256"] == material_digest(name), (
+        f"{name}: tests/data/materials-scatter.json was measured on another version of its file; run "
+        f"`python benchmarks/materials_scatter.py {name}`")
+    return data[name]["cases"]
+
+
+def allowed(name: str, prop: str) -> tuple[float, float]:
+    """The band the re-test's value must lie in (the module's docstring says why)."""
+    case, metric, how = held_metrics(name)[prop]
+    q = scatter(name)[case][metric]
+    if how == "measured":
+        return q["mean"] - K_MEASURED * q["sd"], q["mean"] + K_MEASURED * q["sd"]
+    target = getattr(load_material(name).targets, prop)
+    half = (ANGLE_TOLERANCE if prop == "friction_angle" else TOLERANCE * target) + K_TARGET * q["sd"]
+    return target - half, target + half
+
+
+# CI runs a rotating subset: the demo's rock (medium) every time, and one of the others chosen by
+# the day (the date's ordinal modulo 8), so every rock is re-tested every eight days; a rock's
+# tests run side by side on the 2 cores (30-60 s each, a confined test the longest).
+# `DEMPIPE_MATERIALS=all pytest tests/materials` runs them all; `DEMPIPE_MATERIALS=weak,carthage`
+# picks; `python benchmarks/materials_scatter.py` runs every rock's re-tests on three seeds.
 ALWAYS = ["medium"]
-ROTATING = [name for name in RETESTS if name not in ALWAYS]  # weak, strong, carthage, medium-fj
+ROTATING = [name for name in RETESTS if name not in ALWAYS]
 
 
 def selected(today: datetime.date | None = None) -> list[str]:
@@ -60,52 +137,55 @@ def selected(today: datetime.date | None = None) -> list[str]:
     return names
 
 
-def needs_retest(name: str) -> None:
-    today = selected()
-    if name not in today:
-        pytest.skip(f"{name}: not in today's rotating subset {today} (DEMPIPE_MATERIALS=all runs it)")
-
-
-def test_the_rotation_re_tests_every_rock_within_four_days():
+def test_the_rotation_re_tests_every_rock_within_eight_days():
     days = [datetime.date(2026, 12, 17) + datetime.timedelta(d) for d in range(len(ROTATING))]
     assert set().union(*(selected(d) for d in days)) == set(ALWAYS + ROTATING)
 
 
-@pytest.mark.engine
-@pytest.mark.parametrize("name", ["weak", "medium", "strong"])
-def test_the_parallel_bond_concretes_retested_from_their_files_meet_ucs_e_nu(name, tmp_path, cache_dir):
-    """dem/parallel (the seed's parallel bond), calibrated at the scenes' defaults (the UCS test
-    `dempipe run ucs` runs, mid-height gauge): re-tested from the shipped file, each meets UCS, E
-    and nu within the calibration tolerance, 10 % (each file's comments say what it reached)."""
-    needs_retest(name)
+def test_every_shipped_rock_is_re_tested_on_every_target_it_has():
+    assert set(RETESTS) == set(builtin_materials())
+    for name, held in RETESTS.items():
+        t = load_material(name).targets
+        assert set(held) == {p for p in METRIC if getattr(t, p) is not None}, name
+
+
+@pytest.mark.parametrize("name", sorted(RETESTS))
+def test_the_scatter_file_was_measured_on_the_shipped_file(name):
+    cases = scatter(name)
+    for case, metric, _ in held_metrics(name).values():
+        assert len(cases[case][metric]["values"]) >= 3  # the issue's three seeds at least
+
+
+NOT_CALIBRATED: set[str] = {"weak1-fj", "weak2-fj"}
+
+
+@pytest.mark.parametrize("name", sorted(RETESTS))
+def test_a_rock_is_marked_calibrated_unless_its_first_comment_says_why_not(name):
     m = load_material(name)
-    assert m.bond.model == "parallel"
-    got = execute("ucs", [f"material={name}"], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)).metrics
-    assert got["ucs_Pa"] == pytest.approx(m.targets.ucs, rel=0.10)
-    assert got["young_fit_Pa"] == pytest.approx(m.targets.young, rel=0.10)
-    assert got["poisson_fit"] == pytest.approx(m.targets.poisson, rel=0.10)
+    text = builtin_materials()[name].read_text()
+    if name in NOT_CALIBRATED:
+        assert not m.calibrated and text.startswith("# NOT CALIBRATED")
+    else:
+        assert m.calibrated and "NOT CALIBRATED" not in text, f"{name}: run `dempipe calibrate {name}` and ship the result"
 
 
 @pytest.mark.engine
-def test_carthage_retested_meets_the_seeds_ucs(tmp_path, cache_dir):
-    """Chapter 4's rock on dem/parallel: UCS 115 MPa (the seed's), within the calibration tolerance."""
-    needs_retest("carthage")
-    m = load_material("carthage")
-    assert m.bond.model == "parallel" and m.targets.ucs == 115e6
-    got = execute("ucs", ["material=carthage"], RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)).metrics
-    assert got["ucs_Pa"] == pytest.approx(m.targets.ucs, rel=0.10)
-
-
-@pytest.mark.engine
-def test_flat_joint_medium_retested_meets_ucs_and_t_one_tenth_of_it(tmp_path, cache_dir):
-    """The flat joint's point: T = UCS / 10 (the parallel bond stops at T/UCS 0.34)."""
-    needs_retest("medium-fj")
-    m = load_material("medium-fj")
-    # side by side on the 2 cores, each in its own runs folder
-    ucs, tensile = concurrently(
-        lambda: execute("ucs", ["material=medium-fj"], RunOptions(runs_dir=tmp_path / "u", cache_dir=cache_dir)),
-        lambda: execute("tension", ["material=medium-fj"], RunOptions(runs_dir=tmp_path / "t", cache_dir=cache_dir)))
-    ucs, tensile = ucs.metrics["ucs_Pa"], tensile.metrics["tensile_strength_Pa"]
-    assert ucs == pytest.approx(m.targets.ucs, rel=0.10)
-    assert tensile == pytest.approx(m.targets.tensile, rel=0.10)
-    assert tensile / ucs == pytest.approx(0.1, rel=0.15)
+@pytest.mark.parametrize("name", sorted(RETESTS))
+def test_a_shipped_rock_re_tested_at_the_defaults_gives_what_its_file_promises(name, tmp_path, cache_dir):
+    """UCS, E, nu and, where the rock has them, T (a tension test) and the friction angle (confined
+    tests at 0 and 2000 psi), each in its band (the module's docstring)."""
+    if name not in selected():
+        pytest.skip(f"{name}: not in today's rotating subset {selected()} (DEMPIPE_MATERIALS=all runs it)")
+    cases = retest_cases(name, tmp_path)
+    # two at a time on the 2 cores, the confined test (the longest) first
+    order = sorted(cases, key=lambda c: c != "ccs")
+    with ThreadPoolExecutor(min(2, os.cpu_count() or 1)) as pool:
+        futures = {c: pool.submit(execute, cases[c][0], cases[c][1],
+                                  RunOptions(runs_dir=tmp_path / c, cache_dir=cache_dir)) for c in order}
+        runs = {c: f.result() for c, f in futures.items()}
+    off = []
+    for prop, (case, metric, how) in held_metrics(name).items():
+        value, (lo, hi) = runs[case].metrics[metric], allowed(name, prop)
+        if not lo <= value <= hi:
+            off.append(f"{prop} ({how}) {value:.4g} outside [{lo:.4g}, {hi:.4g}]")
+    assert not off, f"{name}: " + "; ".join(off)
