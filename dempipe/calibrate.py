@@ -772,8 +772,10 @@ def write_material(material: Material, path: Path, result: dict) -> Path:
             f"specimen {result['plan']['width']} m x {result['plan']['height']} m; stopped: {result['stop']}.{_averaged(result)}"]
     for r in result["table"]:
         s, unit = UNITS[r["property"]]
-        got = "-" if r["reached"] is None else f"{r['reached'] * s:.4g}"
-        head.append(f"# {r['property']}: target {r['target'] * s:.4g} {unit}, reached {got} {unit}")
+        if r["reached"] is None:
+            head.append(f"# {r['property']}: target {r['target'] * s:.4g} {unit}, not tested by this calibration (its step not run)")
+        else:
+            head.append(f"# {r['property']}: target {r['target'] * s:.4g} {unit}, reached {r['reached'] * s:.4g} {unit}")
     full = result.get("full_test") or {}
     if full:
         head.append(f"# (E and nu with strong bonds, seed 6.2 steps 1-2; the full UCS test's linear fit: "

@@ -54,9 +54,12 @@ FLAT_METRIC = METRIC | {"young": ("stiffness", "young_fit_Pa"), "poisson": ("sti
 PARALLEL = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "measured",
             "friction_angle": "measured"}
 FLAT = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "target", "friction_angle": "measured"}
+# - weak2-fj is not calibrated (its first comment: no knob of the calibration's reaches its UCS/T,
+#   benchmarks/weak-flatjoint-knobs.md): every property as measured
+UNCALIBRATED = dict.fromkeys(FLAT, "measured")
 RETESTS = {"medium": PARALLEL, "weak": PARALLEL, "strong": PARALLEL, "medium-rotational": PARALLEL,
            "carthage": {"ucs": "target"},  # the seed gives chapter 4's rock a UCS alone
-           "medium-fj": FLAT, "strong-fj": FLAT, "weak1-fj": FLAT, "weak2-fj": FLAT}
+           "medium-fj": FLAT, "strong-fj": FLAT, "weak1-fj": FLAT, "weak2-fj": UNCALIBRATED}
 
 
 def retest_cases(name: str, work: Path) -> dict[str, tuple[str, list[str]]]:
@@ -113,33 +116,34 @@ def allowed(name: str, prop: str) -> tuple[float, float]:
     return target - half, target + half
 
 
-# CI runs a rotating subset: the demo's rock (medium) every time, and one of the others chosen by
-# the day (the date's ordinal modulo 8), so every rock is re-tested every eight days; a rock's
-# tests run side by side on the 2 cores (30-60 s each, a confined test the longest).
+# CI runs a rotating subset: one rock's whole re-test chosen by the day (the date's ordinal modulo 9),
+# so every rock is re-tested every nine days, and the demo's rock's UCS test (UCS, E, nu) every time;
+# a rock's tests run side by side on the 2 cores (the whole re-test of a parallel-bond rock ~1 min,
+# of a flat-joint rock 2.5-4 min: its confined test at 2000 psi is the longest).
 # `DEMPIPE_MATERIALS=all pytest tests/materials` runs them all; `DEMPIPE_MATERIALS=weak,carthage`
 # picks; `python benchmarks/materials_scatter.py` runs every rock's re-tests on three seeds.
-ALWAYS = ["medium"]
-ROTATING = [name for name in RETESTS if name not in ALWAYS]
+DEMO_ROCK = "medium"
+ROTATING = list(RETESTS)
 
 
 def selected(today: datetime.date | None = None) -> list[str]:
-    """The rocks this run re-tests (above)."""
+    """The rocks this run re-tests whole (above)."""
     choice = os.environ.get("DEMPIPE_MATERIALS", "rotate").strip()
     if choice == "all":
-        return ALWAYS + ROTATING
+        return ROTATING
     if choice == "rotate":
-        return ALWAYS + [ROTATING[(today or datetime.date.today()).toordinal() % len(ROTATING)]]
+        return [ROTATING[(today or datetime.date.today()).toordinal() % len(ROTATING)]]
     names = [n.strip() for n in choice.split(",") if n.strip()]
-    unknown = set(names) - set(ALWAYS + ROTATING)
+    unknown = set(names) - set(ROTATING)
     if unknown:
         raise pytest.UsageError(f"DEMPIPE_MATERIALS names {sorted(unknown)}; allowed: all, rotate, or some of "
-                                f"{ALWAYS + ROTATING}")
+                                f"{ROTATING}")
     return names
 
 
-def test_the_rotation_re_tests_every_rock_within_eight_days():
+def test_the_rotation_re_tests_every_rock_within_nine_days():
     days = [datetime.date(2026, 12, 17) + datetime.timedelta(d) for d in range(len(ROTATING))]
-    assert set().union(*(selected(d) for d in days)) == set(ALWAYS + ROTATING)
+    assert set().union(*(selected(d) for d in days)) == set(RETESTS)
 
 
 def test_every_shipped_rock_is_re_tested_on_every_target_it_has():
@@ -156,7 +160,7 @@ def test_the_scatter_file_was_measured_on_the_shipped_file(name):
         assert len(cases[case][metric]["values"]) >= 3  # the issue's three seeds at least
 
 
-NOT_CALIBRATED: set[str] = {"weak1-fj", "weak2-fj"}
+NOT_CALIBRATED = {name for name, held in RETESTS.items() if held is UNCALIBRATED}
 
 
 @pytest.mark.parametrize("name", sorted(RETESTS))
@@ -167,6 +171,25 @@ def test_a_rock_is_marked_calibrated_unless_its_first_comment_says_why_not(name)
         assert not m.calibrated and text.startswith("# NOT CALIBRATED")
     else:
         assert m.calibrated and "NOT CALIBRATED" not in text, f"{name}: run `dempipe calibrate {name}` and ship the result"
+
+
+def _check(name: str, runs: dict) -> None:
+    off = []
+    for prop, (case, metric, how) in held_metrics(name).items():
+        if case not in runs:
+            continue
+        value, (lo, hi) = runs[case].metrics[metric], allowed(name, prop)
+        if not lo <= value <= hi:
+            off.append(f"{prop} ({how}) {value:.4g} outside [{lo:.4g}, {hi:.4g}]")
+    assert not off, f"{name}: " + "; ".join(off)
+
+
+@pytest.mark.engine
+def test_the_demos_rock_meets_ucs_e_nu_every_run(tmp_path, cache_dir):
+    """The cutting demo's rock, every run: its UCS test at the defaults (the rest of its re-test
+    rotates with the others)."""
+    scene, over = retest_cases(DEMO_ROCK, tmp_path)["ucs"]
+    _check(DEMO_ROCK, {"ucs": execute(scene, over, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))})
 
 
 @pytest.mark.engine
@@ -183,9 +206,5 @@ def test_a_shipped_rock_re_tested_at_the_defaults_gives_what_its_file_promises(n
         futures = {c: pool.submit(execute, cases[c][0], cases[c][1],
                                   RunOptions(runs_dir=tmp_path / c, cache_dir=cache_dir)) for c in order}
         runs = {c: f.result() for c, f in futures.items()}
-    off = []
-    for prop, (case, metric, how) in held_metrics(name).items():
-        value, (lo, hi) = runs[case].metrics[metric], allowed(name, prop)
-        if not lo <= value <= hi:
-            off.append(f"{prop} ({how}) {value:.4g} outside [{lo:.4g}, {hi:.4g}]")
-    assert not off, f"{name}: " + "; ".join(off)
+    assert set(runs) == {case for case, _, _ in held_metrics(name).values()}
+    _check(name, runs)
