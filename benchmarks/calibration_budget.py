@@ -71,11 +71,15 @@ def render() -> str:
                          f"{100 * plan['tolerance']:.0f} % | {s['tests']} | {s['tests_reused']} | {s['wall_time_s']:.0f} | "
                          f"{worst:.2f} | {s['stop']} | {'yes' if ships(s) else 'no'} |")
         if shipping:
+            last = rows[shipping[-1]][1]
             upto = rows[: shipping[-1] + 1]
-            totals.append((name, len(upto), sum(s["tests"] for _, s in upto), sum(s["wall_time_s"] for _, s in upto)))
-    lines += ["", "| rock | passes to the shipped file | tests | wall time (s) | within the issue's 25 tests |", "|---|---|---|---|---|"]
-    for name, n, tests, wall in totals:
-        lines.append(f"| `{name}` | {n} | {tests} | {wall:.0f} | {'yes' if tests <= 25 else '**no**'} |")
+            totals.append((name, last["tests"], last["wall_time_s"], len(upto), sum(s["tests"] for _, s in upto)))
+    lines += ["", "The pass that wrote the shipped file started from the file the pass before it wrote (or, for the "
+              "first, the rock's earlier file); all passes: every pass listed above up to it, failed ones included.", "",
+              "| rock | tests of the pass that ships | its wall time (s) | within the issue's 25 tests | passes listed up to it | their tests |",
+              "|---|---|---|---|---|---|"]
+    for name, tests, wall, n, all_tests in totals:
+        lines.append(f"| `{name}` | {tests} | {wall:.0f} | {'yes' if tests <= 25 else '**no**'} | {n} | {all_tests} |")
     missing = sorted(set(builtin_materials()) - {t[0] for t in totals})
     if missing:
         lines.append(f"\nNo summary here ships: {', '.join(f'`{m}`' for m in missing)} (their files' comments tell how "

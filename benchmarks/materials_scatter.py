@@ -133,8 +133,8 @@ def main(argv: list[str]) -> None:
     a = ap.parse_args(argv)
     names = a.names or sorted(builtin_materials())
     work = a.work or Path(tempfile.mkdtemp(prefix="dempipe-materials-scatter-"))
-    old = json.loads(JSON.read_text()) if JSON.exists() else {"rocks": {}}
     rocks = measure(names, a.seeds, a.jobs, work)
+    old = json.loads(JSON.read_text()) if JSON.exists() else {"rocks": {}}  # read late: another call may have written
     data = {"command": "python benchmarks/materials_scatter.py" + (" " + " ".join(argv) if argv else ""),
             "date": f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC",
             "machine": f"{platform.machine()}, {platform.node() or 'vm'}, {os.cpu_count()} cores, Python {platform.python_version()}",
