@@ -37,7 +37,8 @@ model save tests:
 
 Moduli E and nu are the linear-fit values (`analysis.lab`, method b). Every specimen is packed
 from the targets, not the micro-parameters (`scenes.specimen.packing_reference_kn`), so all
-trials test one arrangement of disks. Pure bookkeeping lives here; the tests run through
+trials test one arrangement of disks (with `seeds` = N, the same N arrangements, each test their
+mean: one packing's fracture is chaotic, and a search on it fits that packing). Pure bookkeeping lives here; the tests run through
 `dempipe.runs.execute` like any other run, reused when a trial repeats.
 """
 
