@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import hashlib
 import json
 import os
 import platform
@@ -35,17 +34,11 @@ METRICS = {"ucs": ["ucs_Pa", "young_fit_Pa", "poisson_fit"], "stiffness": ["youn
            "tension": ["tensile_strength_Pa"], "ccs": ["friction_angle_deg"]}
 
 
-def file_digest(name: str) -> str:
-    from dempipe.components.material import builtin_materials
-
-    return hashlib.sha256(builtin_materials()[name].read_bytes()).hexdigest()
-
-
 def measure(names: list[str], seeds: int, jobs: int, work: Path) -> dict:
     from dempipe.components.material import load_material
     from dempipe.runs import execute
     from dempipe.scenes import RunOptions
-    from tests.materials.test_builtin_materials import retest_cases
+    from tests.materials.test_builtin_materials import material_digest, retest_cases
 
     opts = RunOptions(runs_dir=work / "runs", cache_dir=work / "cache")
     tasks = [(name, case, scene, over, seed) for name in names for case, (scene, over) in retest_cases(name, work).items()
@@ -67,7 +60,7 @@ def measure(names: list[str], seeds: int, jobs: int, work: Path) -> dict:
         results = list(pool.map(one, tasks))
     rocks: dict = {}
     for (name, case, _, _, seed), metrics, wall in sorted(results, key=lambda r: r[0][4]):
-        entry = rocks.setdefault(name, {"material_sha256": file_digest(name),
+        entry = rocks.setdefault(name, {"material_sha256": material_digest(name),
                                         "bond_model": load_material(name).bond.model, "cases": {}})
         c = entry["cases"].setdefault(case, {"wall_time_s": [], **{k: {"values": []} for k in METRICS[case]}})
         c["wall_time_s"].append(wall)

@@ -40,11 +40,9 @@ def variants(name: str) -> dict:
 
 
 def measure(names: list[str], work: Path, jobs: int) -> dict:
-    import tomli_w
-
     from dempipe.calibrate import apply
     from dempipe.components.material import load_material
-    from dempipe.runs import _drop_none, execute
+    from dempipe.runs import execute, toml_text
     from dempipe.scenes import RunOptions
 
     opts = RunOptions(runs_dir=work / "runs", cache_dir=work / "cache")
@@ -52,7 +50,7 @@ def measure(names: list[str], work: Path, jobs: int) -> dict:
     for name in names:
         for i, (label, micro) in enumerate(variants(name).items()):
             path = work / f"{name}-{i}.toml"
-            path.write_text(tomli_w.dumps(_drop_none(apply(load_material(name), micro).model_dump(mode="json"))))
+            path.write_text(toml_text(apply(load_material(name), micro)))
             tasks += [(name, label, scene, path, seed) for seed in SEEDS for scene in ("ucs", "tension")]
 
     def one(task):

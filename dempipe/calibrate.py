@@ -53,7 +53,6 @@ from pathlib import Path
 from typing import Callable, Literal, Optional
 
 import pandas as pd
-import tomli_w
 from pydantic import Field, ValidationError
 from scipy.optimize import brentq
 
@@ -273,9 +272,9 @@ class Calibration:
     def _material_file(self, material: Material) -> Path:
         import hashlib
 
-        from .runs import _drop_none
+        from .runs import toml_text
 
-        text = tomli_w.dumps(_drop_none(material.model_dump(mode="json")))
+        text = toml_text(material)
         path = self.folder / "trials" / f"{material.name}-{hashlib.sha256(text.encode()).hexdigest()[:10]}.toml"
         path.write_text(text)
         return path
@@ -783,9 +782,9 @@ def write_material(material: Material, path: Path, result: dict) -> Path:
                     f"E {full['young_full_test'] / 1e9:.4g} GPa, nu {full['poisson_full_test']:.3g})")
     for f in result["findings"]:
         head.append("# finding: " + f)
-    from .runs import _drop_none
+    from .runs import toml_text
 
-    text = "\n".join(head) + "\n" + tomli_w.dumps(_drop_none(material.model_dump(mode="json")))
+    text = "\n".join(head) + "\n" + toml_text(material)
     Material.model_validate(tomllib.loads(text))  # what we write must load
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text)

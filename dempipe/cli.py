@@ -155,16 +155,14 @@ def render(scenario: str = typer.Argument(..., help="built-in scenario name or a
 def show(scenario: str = typer.Argument(..., help="built-in scenario name or a scenario file"),
          set_: List[str] = typer.Option([], "--set", help=SET_HELP)):
     """Print the resolved scenario, every default filled in (TOML)."""
-    import tomli_w
-
     from . import scenario as sc
-    from .runs import _drop_none
+    from .runs import toml_text
 
     try:
         model = sc.load(scenario, set_)
     except InputError as exc:
         _fail(exc)
-    typer.echo(tomli_w.dumps(_drop_none(model.model_dump(mode="json"))), nl=False)
+    typer.echo(toml_text(model), nl=False)
 
 
 @app.command()

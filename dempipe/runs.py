@@ -46,6 +46,12 @@ def _drop_none(obj):
     return obj
 
 
+def toml_text(model) -> str:
+    """A scenario's or material's TOML as a file holds it (unset fields left out); loads back to
+    the same model."""
+    return tomli_w.dumps(_drop_none(model.model_dump(mode="json")))
+
+
 def _pid_start(pid: int) -> int | None:
     """When process `pid` started (clock ticks since boot, field 22 of /proc/PID/stat), or None
     where there is no /proc. With the pid it names a process: a pid is reused after its process
@@ -218,8 +224,8 @@ def _check_steps(sc, prepared) -> None:
 
 def write_inputs(run_dir: Path, res: Resolved) -> None:
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "scenario.toml").write_text(tomli_w.dumps(_drop_none(res.scenario.model_dump(mode="json"))))
-    (run_dir / "material.toml").write_text(tomli_w.dumps(_drop_none(res.material.model_dump(mode="json"))))
+    (run_dir / "scenario.toml").write_text(toml_text(res.scenario))
+    (run_dir / "material.toml").write_text(toml_text(res.material))
     for name, text in res.prepared.decks.items():
         (run_dir / name).write_text(text)
 

@@ -65,9 +65,7 @@ RETESTS = {"medium": PARALLEL, "weak": PARALLEL, "strong": PARALLEL, "medium-rot
 def retest_cases(name: str, work: Path) -> dict[str, tuple[str, list[str]]]:
     """The re-tests of one shipped rock at the scenes' defaults: {case: (scenario, overrides)}; a
     flat-joint rock's strong-bond material is written under `work`."""
-    import tomli_w
-
-    from dempipe.runs import _drop_none
+    from dempipe.runs import toml_text
 
     m = load_material(name)
     held = RETESTS[name]
@@ -78,7 +76,7 @@ def retest_cases(name: str, work: Path) -> dict[str, tuple[str, list[str]]]:
         factor, extra = strong_bond_test(m, Micro.of(m), PLAN)
         path = work / "materials" / f"{name}-strong.toml"
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(tomli_w.dumps(_drop_none(apply(m, Micro.of(m), factor).model_dump(mode="json"))))
+        path.write_text(toml_text(apply(m, Micro.of(m), factor)))
         out["stiffness"] = ("ucs", [f"material={path}", *extra])
     if "tension" in wanted:
         out["tension"] = ("tension", [f"material={name}"])
