@@ -16,7 +16,7 @@ its specimens fail in compression by tensile segment cracks and the bond cohesio
 target UCS / T and then scales both bond strengths to the UCS; step 4 searches the flat joints'
 own friction (`joint_friction`). E and nu are matched, and re-tested, with strong bonds, as the
 seed's steps 1-2 say: a flat-joint specimen with slit joints dilates from its first cracks, so
-the full test's linear-fit nu measures that, not an elastic constant (both are reported).
+the full test's fitted nu measures that, not an elastic constant (both are reported).
 
 Here each step is a one-dimensional root search by scipy's Brent method (`scipy.optimize.brentq`)
 once a bracket is found, and the steps repeat in rounds until every target is within tolerance
@@ -35,7 +35,7 @@ model save tests:
   "the UCS and tensile strength cannot be tuned separately"): both strengths go to the UCS and
   the T/UCS reached is reported as a finding.
 
-Moduli E and nu are the linear-fit values (`analysis.lab`, method b). Every specimen is packed
+Moduli E and nu are the average moduli over stress bands of the first peak (`analysis.lab.moduli_average`). Every specimen is packed
 from the targets, not the micro-parameters (`scenes.specimen.packing_reference_kn`), so all
 trials test one arrangement of disks (with `seeds` = N, the same N arrangements, each test their
 mean: one packing's fracture is chaotic, and a search on it fits that packing). Pure bookkeeping lives here; the tests run through
@@ -743,7 +743,7 @@ def summary_markdown(out: dict) -> str:
     full = out.get("full_test") or {}
     if full:
         lines.append(f"\nE and nu above are strong-bond values (flat joint, seed 6.2 steps 1-2); the full UCS "
-                     f"test's linear fit gave E {full['young_full_test'] / 1e9:.4g} GPa, nu {full['poisson_full_test']:.3g}.")
+                     f"test's average moduli gave E {full['young_full_test'] / 1e9:.4g} GPa, nu {full['poisson_full_test']:.3g}.")
     for f in out["findings"]:
         lines.append(f"\nFinding: {f}")
     return "\n".join(lines) + "\n"
@@ -778,7 +778,7 @@ def write_material(material: Material, path: Path, result: dict) -> Path:
             head.append(f"# {r['property']}: target {r['target'] * s:.4g} {unit}, reached {r['reached'] * s:.4g} {unit}")
     full = result.get("full_test") or {}
     if full:
-        head.append(f"# (E and nu with strong bonds, seed 6.2 steps 1-2; the full UCS test's linear fit: "
+        head.append(f"# (E and nu with strong bonds, seed 6.2 steps 1-2; the full UCS test's average moduli: "
                     f"E {full['young_full_test'] / 1e9:.4g} GPa, nu {full['poisson_full_test']:.3g})")
     for f in result["findings"]:
         head.append("# finding: " + f)

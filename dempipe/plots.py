@@ -125,8 +125,8 @@ def _fit_line(ax, moduli, eps_from: float, label: str, color: str, ls: str) -> N
 def stress_strain(axial_strain, axial_stress, out, *, lateral_strain=None, half_peak=None, fit=None,
                   title: str = "Stress-strain", stress_label: str = "axial stress") -> Path:
     """Axial (and lateral) strain against stress with the E fits of Appendix A: the half-peak
-    secant (from the first sample to point B, Eq. A.1) and the automatically found linear part
-    (Eq. A.3); both are `dempipe.analysis.lab.ElasticModuli`."""
+    secant (from the first sample to point B, Eq. A.1) and a fitted line (Eq. A.3: the average
+    modulus or the longest straight window); both are `dempipe.analysis.lab.ElasticModuli`."""
     eps, sig = _arrays(axial_strain, axial_stress)
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     ax.plot(eps * 1e3, sig * MPA, color="k", lw=1, label="axial strain")
@@ -139,7 +139,8 @@ def stress_strain(axial_strain, axial_stress, out, *, lateral_strain=None, half_
         ax.plot(half_peak.strain_end * 1e3, (half_peak.intercept_Pa + half_peak.E_Pa * half_peak.strain_end) * MPA,
                 "o", color="C3", ms=4)
     if fit is not None:
-        _fit_line(ax, fit, fit.strain_start, f"linear fit (R$^2$ {fit.r2:.4f})", "C0", "-")
+        label = {"average_modulus": "average modulus"}.get(fit.method, "linear fit")
+        _fit_line(ax, fit, fit.strain_start, f"{label} (R$^2$ {fit.r2:.4f})", "C0", "-")
     ax.set_xlabel("strain (10$^{-3}$)")
     ax.set_ylabel(f"{stress_label} (MPa)")
     ax.set_title(title)

@@ -31,8 +31,8 @@ from .scenes import SCENES
 HEADLINES = {
     "cutting": {"mean_doc_m": ("mean DOC (mm)", 1e3), "mse_x_Pa": ("MSE_x (MPa)", 1e-6),
                 "mse_total_work_Pa": ("MSE_total, work (MPa)", 1e-6), "rop_m_per_h": ("ROP (m/h)", 1.0)},
-    "ucs": {"ucs_Pa": ("UCS (MPa)", 1e-6), "young_fit_Pa": ("E, linear fit (GPa)", 1e-9),
-            "poisson_fit": ("Poisson's ratio, fit (-)", 1.0)},
+    "ucs": {"ucs_Pa": ("UCS (MPa)", 1e-6), "young_fit_Pa": ("E, average modulus (GPa)", 1e-9),
+            "poisson_fit": ("Poisson's ratio, average moduli (-)", 1.0)},
     "tension": {"tensile_strength_Pa": ("tensile strength (MPa)", 1e-6),
                 "young_tension_fit_Pa": ("E in tension (GPa)", 1e-9)},
     "ccs": {"friction_angle_deg": ("friction angle (deg)", 1.0), "cohesion_Pa": ("cohesion (MPa)", 1e-6)},

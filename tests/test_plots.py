@@ -53,7 +53,7 @@ def test_cutting_figures(small_cuts, tmp_path):
 def test_ucs_stress_strain_with_both_fits(small_lab, tmp_path):
     s = read_fix_print(small_lab["ucs"].path / "ucs_series.txt")
     eps, sig, lat = (s[c].to_numpy() for c in ("axial_strain", "axial_stress", "lateral_strain"))
-    half, fit = lab.moduli_at_half_peak(eps, sig, lat), lab.moduli_linear_fit(eps, sig, lat)
+    half, fit = lab.moduli_at_half_peak(eps, sig, lat), lab.moduli_average(eps, sig, lat)
     # the fits drawn are the ones the run reported
     assert fit.E_Pa == pytest.approx(small_lab["ucs"].metrics["young_fit_Pa"])
     assert half.E_Pa == pytest.approx(small_lab["ucs"].metrics["young_half_peak_Pa"])

@@ -18,6 +18,8 @@ __all__ = [
     "peak_strength",
     "moduli_at_half_peak",
     "moduli_linear_fit",
+    "first_peak",
+    "moduli_average",
 ]
 
 
@@ -236,4 +238,80 @@ def moduli_linear_fit(
     return ElasticModuli(
         float(fit.slope), float(nu), float(e[a]), float(e[b - 1]), float(fit.rvalue**2), "linear_fit_auto",
         float(fit.intercept),
+    )
+
+
+def first_peak(axial_stress, *, drop: float = 0.10) -> int:
+    """Index of the first peak: the highest stress before the curve first falls `drop` below its
+    running maximum (on a moving average of max(5, n/50) samples, once past half the highest stress).
+
+    A bonded-disk specimen may hold a stick-slip plateau, or fail, reload and climb to a higher
+    second peak; the elastic part belongs to the loading up to the first failure.
+    """
+    sig = np.asarray(axial_stress, dtype=float)
+    if sig.ndim != 1 or sig.size < 3:
+        raise ValueError("need a 1-D stress record of at least 3 points")
+    smooth = ndimage.uniform_filter1d(sig, max(5, sig.size // 50), mode="nearest")
+    running = np.maximum.accumulate(smooth)
+    fallen = np.nonzero((smooth < (1.0 - drop) * running) & (running >= 0.5 * np.nanmax(smooth)))[0]
+    end = int(fallen[0]) if fallen.size else sig.size
+    return int(np.nanargmax(sig[:end]))
+
+
+def _band(sig: np.ndarray, ipk: int, lo: float, hi: float, min_points: int) -> slice:
+    """The loading-branch samples from the first crossing of lo of the way from the first sample's
+    stress to the peak's to the first crossing of hi of it (a seated test starts at its seat stress)."""
+    pre = sig[: ipk + 1]
+    rise = sig[ipk] - sig[0]
+    a, b = int(np.argmax(pre >= sig[0] + lo * rise)), int(np.argmax(pre >= sig[0] + hi * rise))
+    if b - a + 1 < min_points:
+        raise ValueError(f"only {b - a + 1} samples between {lo:g} and {hi:g} of the first peak; "
+                         f"need {min_points} (sample the loading more often)")
+    return slice(a, b + 1)
+
+
+def moduli_average(
+    axial_strain,
+    axial_stress,
+    lateral_strain=None,
+    *,
+    band: tuple = (0.3, 0.7),
+    lateral_band: tuple = (0.1, 0.4),
+    drop: float = 0.10,
+    min_points: int = 5,
+) -> ElasticModuli:
+    """E and nu as the average moduli of ISRM (1979) / ASTM D7012, on stress bands of the first peak.
+
+    E is the least-squares slope of stress against axial strain over the loading-branch samples
+    between the first crossings of ``band`` x the first peak (:func:`first_peak`; fractions of the
+    rise from the first sample, so a test seated at a preload reads its own loading); nu = E / E_lat,
+    E_lat = -(slope of stress against lateral strain) over ``lateral_band`` x the first peak
+    (ASTM D7012: nu = -E_axial / E_lateral).  Appendix A's line AB and CD, with A, B, C, D set by
+    stress level instead of by eye.
+
+    Why these bands: measured on 72 UCS curves of this project's rocks (24 materials x 3 seeds),
+    the longest straight window (:func:`moduli_linear_fit`) picks different straight pieces on
+    different seeds (a strong-bond flat joint keeps stiffening; a stick-slip plateau; a reloading
+    branch after a drop), 14 of 72 E values off their materials' median by > 25 %; on 30-70 % of the
+    first peak 1 of 72, and the median seed-to-seed CV of E fell from 16.5 % to 7.3 %.  The lateral
+    strain turns non-linear (dilation, nu -> 0.5 and beyond) from about half the peak, while the
+    axial curve is still straight: nu is read below it (median CV 29 % -> 15 %).
+
+    ``r2`` is the axial fit's R^2; ``strain_start``/``strain_end`` bound the axial band.
+    """
+    eps, sig, lat = _as_curve(axial_strain, axial_stress, lateral_strain)
+    for name, (lo, hi) in (("band", band), ("lateral_band", lateral_band)):
+        if not 0.0 <= lo < hi <= 1.0:
+            raise ValueError(f"{name} must be (lo, hi) with 0 <= lo < hi <= 1, not {(lo, hi)}")
+    ipk = first_peak(sig, drop=drop)
+    ax = _band(sig, ipk, *band, min_points)
+    fit = stats.linregress(eps[ax], sig[ax])
+    nu = np.nan
+    if lat is not None:
+        lb = _band(sig, ipk, *lateral_band, min_points)
+        # d(lat)/d(sigma) = -1 / E_lat; nu = E / E_lat
+        nu = -fit.slope * stats.linregress(sig[lb], lat[lb]).slope
+    return ElasticModuli(
+        float(fit.slope), float(nu), float(eps[ax.start]), float(eps[ax.stop - 1]), float(fit.rvalue**2),
+        "average_modulus", float(fit.intercept),
     )

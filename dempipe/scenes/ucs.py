@@ -148,12 +148,12 @@ class UcsScene(OnSpecimen):
 
 
 def stress_strain_figure(series: pd.DataFrame, out: Path, title: str) -> Path:
-    """A compression series' stress-strain curve with both E fits of `ucs_metrics`."""
+    """A compression series' stress-strain curve with both E of `ucs_metrics` (half-peak secant, average modulus)."""
     from .. import plots
 
     eps, sig, lat = (series[c].to_numpy() for c in ("axial_strain", "axial_stress", "lateral_strain"))
     return plots.stress_strain(eps, sig, out, lateral_strain=lat, half_peak=lab.moduli_at_half_peak(eps, sig, lat),
-                               fit=lab.moduli_linear_fit(eps, sig, lat), title=title)
+                               fit=lab.moduli_average(eps, sig, lat), title=title)
 
 
 def compression_metrics(run_dir: Path, ctx: dict) -> dict:
@@ -198,12 +198,14 @@ def record_breaks(run_dir: Path, breaks: Optional[dict], bonds_broken: int) -> d
 
 
 def ucs_metrics(series: pd.DataFrame) -> dict:
-    """UCS, E and nu of a compression series (analysis.lab): half-peak and linear-fit values."""
+    """UCS, E and nu of a compression series (analysis.lab): the half-peak secant (Appendix A's
+    point B) and, as `young_fit`/`poisson_fit`, the average moduli over stress bands of the first
+    peak (ISRM / ASTM D7012; Appendix A's lines AB and CD by a rule): the values calibrations use."""
     eps = series["axial_strain"].to_numpy()
     sig = series["axial_stress"].to_numpy()
     lat = series["lateral_strain"].to_numpy()
     half = lab.moduli_at_half_peak(eps, sig, lat)
-    fit = lab.moduli_linear_fit(eps, sig, lat)
+    fit = lab.moduli_average(eps, sig, lat)
     metrics = {
         "ucs": lab.peak_strength(sig),
         "young_half_peak": half.E_Pa, "poisson_half_peak": half.nu,

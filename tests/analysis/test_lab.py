@@ -140,3 +140,45 @@ def test_post_peak_strain_measures_how_gradually_the_load_drops():
     assert post_peak_strain(eps, brittle) == pytest.approx(1e-5, abs=1e-9)
     assert post_peak_strain(eps, ductile) == pytest.approx(0.001, abs=2e-5)
     assert np.isnan(post_peak_strain(eps, np.minimum(eps / 0.002, 1.0)))  # never drops
+
+
+@pytest.mark.parametrize("seed", range(5))
+@pytest.mark.parametrize("noise", [0.0, 0.003, 0.01])
+def test_average_moduli_recover_E_and_nu(seed, noise):
+    """ISRM/ASTM average moduli on stress bands: exact on the noise-free curve (30-70 % of the peak
+    lies on its straight part; the lateral strain is -nu sigma / E up to the roll-over, toe
+    included). Tolerances: the errors measured on these 15 curves, at most 0.4 % (E) and 0.9 %
+    (nu) at 0.3 % noise, 1.3 % and 3.6 % at 1 % noise (noise in sigma biases the lat-on-sigma slope)."""
+    eps, sig, lat, *_ = synthetic_curve(noise=noise, seed=seed)
+    r = lab.moduli_average(eps, sig, lat)
+    tol_e, tol_nu = {0.0: (1e-9, 1e-9), 0.003: (0.01, 0.02), 0.01: (0.02, 0.05)}[noise]
+    assert r.E_Pa == pytest.approx(E_TRUE, rel=tol_e)
+    assert r.nu == pytest.approx(NU_TRUE, rel=tol_nu)
+    assert r.method == "average_modulus"
+
+
+def test_average_moduli_read_the_first_peak_not_a_higher_reloading():
+    """A specimen that fails, drops and reloads to a higher second peak (carthage seed 2 did): the
+    bands belong to the first loading. With the highest stress as the reference, 30 % of it falls
+    where the first loading is already rolling over and the stiffer reloading branch is never
+    reached, or worse; with the first peak the line is the first loading's."""
+    eps = np.linspace(0.0, 0.006, 3001)
+    first = E_TRUE * eps  # straight to 60 MPa at 0.002
+    sig = np.where(eps <= 0.002, first, 60e6 - 60e6 * 0.5 * (eps - 0.002) / 0.0005)  # drops to 30 MPa
+    reload = 30e6 + 2 * E_TRUE * (eps - 0.0025)  # a stiffer second branch up to 100 MPa
+    sig = np.where(eps > 0.0025, np.minimum(reload, 100e6), sig)
+    lat = -NU_TRUE * np.where(eps <= 0.002, eps, 0.002) - np.where(eps > 0.002, eps - 0.002, 0.0)
+    assert lab.first_peak(sig) == 1000  # eps = 0.002
+    r = lab.moduli_average(eps, sig, lat)
+    assert r.E_Pa == pytest.approx(E_TRUE, rel=1e-9)
+    assert r.nu == pytest.approx(NU_TRUE, rel=1e-9)
+    assert r.strain_end <= 0.002
+
+
+def test_average_moduli_bad_input():
+    eps, sig, lat, *_ = synthetic_curve(noise=0.0)
+    with pytest.raises(ValueError, match="band"):
+        lab.moduli_average(eps, sig, lat, band=(0.7, 0.3))
+    with pytest.raises(ValueError, match="samples between"):
+        lab.moduli_average(eps[::200], sig[::200], lat[::200])  # 10 samples: < 5 in the band
+    assert np.isnan(lab.moduli_average(eps, sig).nu)
