@@ -20,12 +20,11 @@ from . import scenario as scenario_mod
 from .components.material import Material
 from .errors import InputError, SimulationError
 from .metric_keys import with_units
-from .runs import METRICS, damage, read_metrics, read_status
+from .runs import METRICS, RUN_FACTS, damage, read_metrics, read_status, reanalyse  # noqa: F401 (RUN_FACTS: re-exported)
 from .scenes import SCENES, Prepared, Scene
 
 FIGURES = "figures"
 # facts of the run itself, not of its files: kept from the metrics the run wrote
-RUN_FACTS = ("ranks", "wall_time_s", "specimen_disks", "restart")
 
 
 @dataclass
@@ -111,19 +110,9 @@ def analyze_run(run_dir, force: bool = False, figures: bool = True) -> Analysis:
             raise InputError(f"{run.path}: not analysed, {why} (--force analyses what is there)")
         warnings.append(f"analysed with --force although {why}")
     try:
-        metrics = with_units(run.scene.analyze(run.path, run.scenario, run.material, run.prepared))
+        metrics = reanalyse(run.path, run.scene, run.scenario, run.material, run.prepared, warnings)
     except (FileNotFoundError, ValueError) as exc:
         raise SimulationError(f"{run.path}: cannot analyse: {exc}") from None
-    old_path = run.path / METRICS
-    if old_path.exists():
-        try:
-            old = read_metrics(run.path)
-        except ValueError:
-            old = {}  # damaged (analysed with --force, said in the warnings): written again below
-        metrics.update({k: old[k] for k in RUN_FACTS if k in old})
-    if warnings:
-        metrics["warnings"] = list(metrics.get("warnings", [])) + warnings
-    old_path.write_text(json.dumps(metrics, indent=2, sort_keys=True))
     result = Analysis(run.path, metrics, warnings=list(metrics.get("warnings", [])))
     if figures:
         out_dir = run.path / FIGURES

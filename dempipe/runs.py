@@ -16,6 +16,7 @@ metrics.json that does not parse, or a file its scene needs that is gone, is nam
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -261,6 +262,50 @@ def damage(run_dir: Path, scene, prepared, status: Optional[dict] = None) -> Opt
     return None
 
 
+# What turns a finished run's files into its metrics: a change here makes a reused folder's
+# metrics.json stale, so a done folder records the digest it was analysed with and is analysed
+# again when it differs (cheap: no LAMMPS) before it is reused.
+ANALYSIS_CODE = ("analysis", "io", "scenes", "metric_keys.py")
+# what the run itself knew and the files do not say: kept across a re-analysis
+RUN_FACTS = ("ranks", "wall_time_s", "specimen_disks", "restart")
+
+
+@functools.lru_cache(maxsize=1)
+def analysis_digest() -> str:
+    """sha256 (first 16 hex) of the source files in ANALYSIS_CODE."""
+    root = Path(__file__).parent
+    h = hashlib.sha256()
+    for entry in ANALYSIS_CODE:
+        path = root / entry
+        for f in sorted(path.rglob("*.py")) if path.is_dir() else [path]:
+            h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def reanalyse(run_dir: Path, scene, scenario, material, prepared, warnings=()) -> dict:
+    """Recompute a finished folder's metrics.json from its files with the current analysis (the
+    run facts of RUN_FACTS kept, `warnings` added) and record the analysis digest in its status;
+    returns the metrics. ValueError/FileNotFoundError/SimulationError where the files cannot be
+    analysed."""
+    run_dir = Path(run_dir)
+    metrics = with_units(scene.analyze(run_dir, scenario, material, prepared))
+    if (run_dir / METRICS).exists():
+        try:
+            old = read_metrics(run_dir)
+        except ValueError:
+            old = {}
+        metrics.update({k: old[k] for k in RUN_FACTS if k in old})
+    if warnings:
+        metrics["warnings"] = list(metrics.get("warnings", [])) + list(warnings)
+    _check_metrics(metrics)
+    (run_dir / METRICS).write_text(json.dumps(metrics, indent=2, sort_keys=True))
+    status = read_status(run_dir)
+    if status["state"] == "done":
+        info = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
+        write_status(run_dir, "done", **dict(info, analysis=analysis_digest()))
+    return metrics
+
+
 def _check_metrics(metrics: dict) -> None:
     def walk(prefix, obj):
         if isinstance(obj, dict):
@@ -323,6 +368,8 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
         if why is None and not options.force:
             run.reused = True
             run.messages.append(f"reusing the finished run {run_dir} (use --force to run it again)")
+            if status.get("analysis") != analysis_digest():
+                _reanalyse_reused(run, res)
             return run
         if why is not None and not (options.force or rerun_damaged):
             raise InputError(f"{run_dir}: the folder is damaged: {why}; --force runs it again "
@@ -344,7 +391,8 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
                                                run_inputs(res, options)))
         _check_metrics(metrics)
         (run_dir / METRICS).write_text(json.dumps(metrics, indent=2, sort_keys=True))
-        write_status(run_dir, "done", wall_time_s=time.time() - t0, ranks=metrics.get("ranks", options.ranks))
+        write_status(run_dir, "done", wall_time_s=time.time() - t0, ranks=metrics.get("ranks", options.ranks),
+                     analysis=analysis_digest())
     except OSError as exc:
         # a file that could not be written or read mid-run (a full disk): failed, with the reason
         (run_dir / METRICS).unlink(missing_ok=True)
@@ -362,3 +410,15 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
         write_status(run_dir, "failed", reason=f"internal error: {exc!r}", wall_time_s=time.time() - t0)
         raise
     return run
+
+
+def _reanalyse_reused(run: Run, res: Resolved) -> None:
+    """A reused folder analysed by other analysis code: its metrics again from its files. Where
+    the current analysis refuses the files, the run is failed with the reason (not reused)."""
+    try:
+        reanalyse(run.path, res.scene, res.scenario, res.material, res.prepared)
+    except (SimulationError, ValueError, FileNotFoundError) as exc:
+        reason = f"re-analysed with the current analysis code: {exc}"
+        write_status(run.path, "failed", reason=reason)
+        raise SimulationError(reason, run_dir=run.path) from None
+    run.messages.append(f"{run.path}: analysed again (the analysis code changed since it ran)")

@@ -137,3 +137,35 @@ def test_an_unfinished_or_failed_folder_is_refused_unless_forced(small_cuts, tmp
 def test_not_a_run_folder(tmp_path):
     res = dempipe("analyze", str(tmp_path))
     assert res.exit_code == 2 and "scenario.toml" in res.stderr and clean(res)
+
+
+@pytest.mark.engine
+def test_a_reused_folder_analysed_by_other_analysis_code_is_analysed_again(small_lab, cache_dir, tmp_path):
+    """A done folder records the digest of the analysis code that wrote its metrics.json; reused
+    under other code (2026-12-18: the E/nu fit changed under every stored UCS folder), it is analysed
+    again from its files before its metrics are given out, and says so; under the same code it is
+    reused as it is (no work, the file untouched)."""
+    from dempipe.runs import analysis_digest, execute, read_status
+    from dempipe.scenes import RunOptions
+
+    run = small_lab["ucs"]
+    assert read_status(run.path)["analysis"] == analysis_digest()
+    runs = tmp_path / "runs"
+    runs.mkdir()
+    folder = runs / run.path.name
+    shutil.copytree(run.path, folder, ignore=shutil.ignore_patterns("figures"))
+    options = RunOptions(runs_dir=runs, cache_dir=cache_dir)
+    # as an older analysis left it: another E, another digest
+    stale = dict(run.metrics, young_fit_Pa=1.0)
+    (folder / "metrics.json").write_text(json.dumps(stale))
+    status = read_status(folder)
+    (folder / "status.json").write_text(json.dumps(dict(status, analysis="0" * 16)))
+    again = execute("ucs", LAB_QUICK, options)
+    assert again.reused and any("analysed again" in m for m in again.messages), again.messages
+    assert_same_metrics(again.metrics, run.metrics)
+    assert read_status(folder)["analysis"] == analysis_digest() and read_status(folder)["state"] == "done"
+    # the same code: reused untouched
+    before = (folder / "metrics.json").stat().st_mtime_ns
+    third = execute("ucs", LAB_QUICK, options)
+    assert third.reused and not any("analysed again" in m for m in third.messages)
+    assert (folder / "metrics.json").stat().st_mtime_ns == before

@@ -31,7 +31,7 @@ class Loading(Strict):
                     "(0.5: the middle half, like PFC's gauge balls at mid-height; 1: the full height, "
                     "which reads the platens' crumbling corners too)")
     dt_safety: float = Field(0.15, gt=0, le=1, description="time step / sqrt(m_min / k_max), -")
-    sample_strain: float = Field(5e-6, gt=0, le=0.01, description="axial strain between series samples, - (5e-6: ~250 samples to a 48.9 MPa / 39 GPa peak, enough for the automatic linear fit)")
+    sample_strain: float = Field(5e-6, gt=0, le=0.01, description="axial strain between series samples, - (5e-6: ~250 samples to a 48.9 MPa / 39 GPa peak, enough for the average moduli's stress bands)")
     seat_stress: float = Field(
         0.0, ge=0, le=1e10, description="seating: axial stress above the confining pressure the platens servo to "
         "before loading, Pa (0: a UCS test loads from first contact); strains count from the seated state"
