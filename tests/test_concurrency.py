@@ -23,7 +23,7 @@ def run_args(runs: Path, cache: Path) -> list[str]:
     return args
 
 
-@pytest.mark.parametrize("n", [2, 4])
+@pytest.mark.parametrize("n", [4])  # 4 at once on 2 cores holds every race 2 at once does (2 cost 24 s more)
 def test_concurrent_runs_of_one_scenario_all_succeed_in_one_folder_with_one_generation(tmp_path, n):
     for rep in range(5):
         runs, cache = tmp_path / f"runs{rep}", tmp_path / f"cache{rep}"

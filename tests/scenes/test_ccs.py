@@ -2,11 +2,11 @@
 
 import pytest
 
+from dempipe.analysis import mohr
 from dempipe.errors import InputError
 from dempipe.io.fix_print import read_fix_print
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
-from tests.conftest import ROCK
 from dempipe.scenes.ccs import ccs_metrics
 
 
@@ -29,20 +29,23 @@ def test_bad_pressures_are_refused_before_anything_runs(tmp_path, override):
 
 
 @pytest.mark.engine
-def test_confinement_raises_the_strength(tmp_path, cache_dir, lab_specimen):
-    # 0.1 m/s: the ordering does not need the quasi-static speed, and runs 4x faster
-    run = execute("ccs", [ROCK, "confinement.pressures=[0.0, 2.413e6]", "loading.platen_speed=0.1"],
-                  RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
+def test_confinement_raises_the_strength(small_lab):
+    # the session's small CCS run (tests/conftest.py: 5 mm x 10 mm, 0.1 m/s, 0/350/850 psi): the
+    # ordering does not need the quasi-static speed, and the run is shared with the plots and
+    # analyze tests (its own 10 mm x 20 mm run here cost 39 s)
+    run = small_lab["ccs"]
     m = run.metrics
-    low, high = m["tests"]
-    assert m["confining_pressures_Pa"] == [0.0, 2.413e6]
-    assert high["ucs_Pa"] > 1.1 * low["ucs_Pa"] and m["peak_axial_stresses_Pa"] == [low["ucs_Pa"], high["ucs_Pa"]]
+    low, high = m["tests"][:2]
+    assert m["confining_pressures_Pa"][:2] == [0.0, 2.413e6]
+    assert high["ucs_Pa"] > 1.1 * low["ucs_Pa"] and m["peak_axial_stresses_Pa"][:2] == [low["ucs_Pa"], high["ucs_Pa"]]
     # seated hydrostatically, and the walls held the pressure through the loading
     assert high["seated_axial_stress_Pa"] == pytest.approx(2.413e6, rel=0.03)
     assert high["seated_lateral_stress_Pa"] == pytest.approx(2.413e6, rel=0.03)
     series = read_fix_print(run.path / "ccs_p2_series.txt")
     pre_peak = series[series["axial_stress"].cummax() < high["ucs_Pa"]]
     assert pre_peak["lateral_stress"].mean() == pytest.approx(2.413e6, rel=0.05)
-    assert 0 < m["friction_angle_deg"] < 90 and m["tangent_friction_angles_deg"][0] == pytest.approx(
-        m["friction_angle_deg"])
+    assert 0 < m["friction_angle_deg"] < 90 and len(m["tangent_friction_angles_deg"]) == 2
+    # two circles: the Mohr-Coulomb line through both is their tangent (Appendix B)
+    s3, s1 = m["confining_pressures_Pa"][:2], m["peak_axial_stresses_Pa"][:2]
+    assert m["tangent_friction_angles_deg"][0] == pytest.approx(mohr.mohr_coulomb_fit(s3, s1).friction_angle_deg)
     assert (run.path / "in.p1.lammps").exists() and (run.path / "log.p2.lammps").exists()
