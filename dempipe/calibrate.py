@@ -4,7 +4,8 @@
 The seed tunes by hand, in this order, going back and forth (40 tests for the medium concrete,
 Table F-1):
 
-1. stiffness: E and nu from a UCS test with bonds far too strong to break (seed 6.2 steps 1-2);
+1. stiffness: E and nu from a UCS test (a flat-joint rock's with bonds far too strong to break, seed
+   6.2 steps 1-2);
 2. tensile strength T from a direct tension test, by the bond tensile strength sigma_c;
 3. UCS from a UCS test, by the bond shear strength (cohesion) tau_c;
 4. the friction angle from confined tests (Mohr-Coulomb fit, Appendix B), by the contact
@@ -23,7 +24,8 @@ once a bracket is found, and the steps repeat in rounds until every target is wi
 of a full re-test or the budget of simulated tests is spent. Three exact properties of the
 model save tests:
 
-* at a fixed stiffness ratio, every stiffness scales E: after each stiffness test the modulus
+* at a fixed stiffness ratio, every stiffness scales E (exactly with strong bonds; in a full
+  test, whose bonds break at the same stresses, nearly): after each stiffness test the modulus
   is rescaled by E_target / E (the contact and bond moduli together, as the seed's Ec = Eb);
 * nu depends on kn/ks alone; the first guess of kn/ks comes from the hexagonal-lattice relation
   nu = (R - 1) / (3 R + 1), R = kn/ks (exact for a regular 2D packing; the random packing
@@ -236,12 +238,9 @@ class Calibration:
     reused: int = 0
     findings: list[str] = field(default_factory=list)
     reached: dict = field(default_factory=dict)
-    strong_e_over_full: float = 1.0
-    strong_nu_over_full: float = 1.0
     t_unreachable: bool = False
     verified: Optional[tuple] = None  # (micro, reached) of the last complete re-test
     retests: list = field(default_factory=list)  # every complete re-test, in order
-    _strong: Optional[tuple] = None  # (E, modulus, nu, kn/ks) of the last strong-bond test
     t0: float = field(default_factory=time.time)
 
     @property
@@ -371,25 +370,24 @@ class Calibration:
 
     # -- the steps -------------------------------------------------------------------------------
     def step_stiffness(self) -> None:
-        """E and nu at high strength (seed 6.2 steps 1-2): root search on log(kn/ks) for nu;
-        the modulus follows E exactly after every test (E is proportional to it at fixed kn/ks).
-        The E and nu aimed at are the targets x (strong-bond value / full-test value) of the last
-        re-test: bonds breaking before the peak soften the full test and raise its nu (medium:
-        nu 0.251 with strong bonds, 0.289 in the full test at the same kn/ks)."""
+        """E and nu: root search on log(kn/ks) for nu; the modulus follows E after every test (E is
+        proportional to it at fixed kn/ks). A flat-joint rock's E and nu are its strong-bond
+        values (seed 6.2 steps 1-2), tested with bonds far too strong to break. Any other rock's
+        targets are its full UCS test's E and nu, and that is the test searched on: a strong-bond
+        proxy aimed by the strong/full ratio of the last re-test did not converge, the ratio
+        moving with the parameters (weak, 2026-12-18, on the average moduli: E full/strong 0.93
+        at kn/ks 6.1, 0.85 at 7.7; 24 tests on three specimens ended at E -7.9 %, nu -9.8 %)."""
         tg = self.targets
         if "young" not in tg and "poisson" not in tg:
             return
         nu_t = tg.get("poisson")
-        if nu_t is not None:
-            nu_t *= self.strong_nu_over_full
         state = {}
 
         def e_aim() -> float:
-            return tg.get("young", 0.0) * self.strong_e_over_full
+            return tg.get("young", 0.0)
 
         def test(micro: Micro) -> dict:
-            m = self.ucs("stiffness", micro, strong=True)
-            self._strong = (m["young_fit_Pa"], micro.modulus, m["poisson_fit"], micro.stiffness_ratio)
+            m = self.ucs("stiffness", micro, strong=self.flat)
             state.update(nu=m["poisson_fit"], e_ok=(not e_aim()) or
                          abs(m["young_fit_Pa"] / e_aim() - 1) <= self.plan.aim * self.plan.tolerance)
             if e_aim():
@@ -583,11 +581,6 @@ class Calibration:
             strong = self.ucs("verify", self.micro, strong=True)
             got.update({"young_full_test": got["young"], "poisson_full_test": got["poisson"],
                         "young": strong["young_fit_Pa"], "poisson": strong["poisson_fit"]})
-        elif self._strong is not None and m["young_fit_Pa"] > 0 and self._strong[3] == self.micro.stiffness_ratio:
-            e_strong, modulus, nu_strong, _ = self._strong  # strong-bond E at the current modulus, by proportion
-            self.strong_e_over_full = e_strong * self.micro.modulus / modulus / m["young_fit_Pa"]
-            if m["poisson_fit"] > 0:
-                self.strong_nu_over_full = nu_strong / m["poisson_fit"]
         if "tensile" in self.targets and "tensile" in self.plan.steps:
             got["tensile"] = self.tension("verify", self.micro)["tensile_strength_Pa"]
         if "friction_angle" in self.targets and "friction" in self.plan.steps:

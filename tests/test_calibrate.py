@@ -96,8 +96,11 @@ def test_summary_table_has_target_reached_error():
 @pytest.mark.engine
 def test_stiffness_step_reaches_young_and_poisson_within_a_small_budget(tmp_path, cache_dir):
     """A real calibration at a coarse resolution, the stiffness step alone, three tests at most:
-    the material starts with its modulus 40 % too low; E is proportional to the modulus, so the
-    second strong-bond test lands on the target; the third test is the full re-test."""
+    the material starts with its modulus 40 % too low; E is nearly proportional to the modulus, so
+    each rescaling brings the UCS test's E closer (a parallel-bond rock's E is its full UCS test's);
+    the third test is the re-test at the modulus rescaled once more. Measured 2026-12-18 on this
+    1 mm specimen: E 9.7, 21.5, 25.6 GPa against 25 (the full test is not quite proportional: its
+    E/Ec was 0.41 at Ec 23 GPa and 0.36 at 60-70), within the plan's 10 % at the re-test."""
     base = load_material("medium").model_dump(mode="json")
     base["name"] = "soft-start"
     base["contact"]["modulus"] = base["bond"]["modulus"] = 0.6 * base["targets"]["young"]
@@ -114,12 +117,10 @@ def test_stiffness_step_reaches_young_and_poisson_within_a_small_budget(tmp_path
     rows = pd.read_csv(folder / "iterations.csv")
     assert {"Ec_GPa", "krat", "bond_tensile_MPa", "bond_cohesion_MPa", "E_GPa", "nu_percent", "T_MPa",
             "UCS_MPa", "CCS_MPa", "rock_friction_angle_deg"} <= set(rows.columns)
-    strong = rows[rows.test == "ucs-strong"]
-    assert len(strong) == 2 and abs(strong.E_GPa.iloc[0] / 25.0 - 1) > 0.2
-    assert strong.E_GPa.iloc[1] == pytest.approx(25.0, rel=0.02)  # E proportional to the modulus
-    # then the full re-test, whose E is what the table reports (pre-peak breaks may soften it:
-    # the next round, had the budget allowed one, would aim the strong test by that ratio)
-    assert list(rows.test) == ["ucs-strong", "ucs-strong", "ucs"] and result["verified"]
+    assert list(rows.step) == ["stiffness", "stiffness", "verify"] and list(rows.test) == ["ucs"] * 3
+    errors = list(abs(rows.E_GPa / 25.0 - 1))
+    assert errors[0] > 0.2 and errors[0] > errors[1] > errors[2]  # each rescaling closer
+    assert errors[2] <= plan.tolerance and result["verified"]
     young = next(r for r in result["table"] if r["property"] == "young")
     assert young["reached"] == pytest.approx(rows.E_GPa.iloc[2] * 1e9)
     saved = Material.model_validate(tomllib.loads((folder / "soft-start.toml").read_text()))
