@@ -38,6 +38,7 @@ nav:
       - Tension: scenes/tension.md
       - Confined compression (CCS): scenes/ccs.md
       - Cutting: scenes/cutting.md
+      - Shaking table: scenes/shaking.md
       - The moving rock window: moving-window.md
   - Studies:
       - Cutting results as measurements: studies/measurements.md

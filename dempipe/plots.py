@@ -96,6 +96,24 @@ def forces(time, fx, fy, out, *, study_time: Optional[tuple[float, float]] = Non
     return _save(fig, out)
 
 
+def displacements(time, curves: Mapping[str, object], out, *, title: str = "Vertical displacement") -> Path:
+    """Displacement histories against time (seed Figs 5.8-5.9: the table's and the rock's):
+    ``curves`` maps a label to a displacement series in m, drawn in um."""
+    if not curves:
+        raise ValueError("no displacements to plot")
+    (t,) = _arrays(time)
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    for i, (label, y) in enumerate(curves.items()):
+        (y,) = _arrays(y)
+        ax.plot(t * 1e3, y * 1e6, lw=1.2 if i == 0 else 0.8, ls="-" if i == 0 else "--", label=label)
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("displacement (um)")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return _save(fig, out)
+
+
 def spectra(curves: Mapping[str, tuple], out, *, title: str = "Amplitude spectra",
             max_frequency_Hz: Optional[float] = None) -> Path:
     """One panel per signal (seed Figures 4.6-4.8, 4.11): ``curves`` maps a label with its unit,

@@ -1,6 +1,11 @@
 """Vibration (seed chapter 5.2.6 and 6.4, the vibration-assisted drilling of Babatunde et al.):
 the family of loads that oscillate in time.
 
+`ShakingTable` (seed 5.2.6, Figs 5.8-5.9): the rock's container moves, y(t) = amplitude
+sin(2 pi frequency t): the bottom wall with LAMMPS's `wiggle` and two small pins over the rock's
+top corners with it, so the rock is held and follows; no absorbing layer (it would damp the
+motion the table applies).
+
 `WobVibration` (beyond the seed's scenes, whose vibration is the shaking table's): the weight on
 bit oscillates about its mean, WOB(t) = wob + amplitude sin(2 pi frequency t + phase), the load a
 downhole axial oscillation tool puts on the bit. The deck's `fix addforce` on the cutter then
@@ -63,3 +68,45 @@ class WobVibration(Strict):
         p = math.radians(self.phase_deg)
         impulse = mean_wob * (t - t[0]) + self.amplitude * (np.cos(self.omega * t[0] + p) - np.cos(self.omega * t + p)) / self.omega
         return vy0 - impulse / mass
+
+
+class ShakingTable(Strict):
+    """The shaking table of seed 5.2.6 (templates/_shaking.j2): vertical motion of the container,
+    amplitude and frequency as fields (Babatunde's tests: 45-65 Hz)."""
+
+    amplitude: float = Field(5e-6, gt=0, le=0.01, description="amplitude of the table's vertical motion, m")
+    frequency: float = Field(50.0, gt=0, le=1e7, description="frequency of the table's motion, Hz (Babatunde: 45-65 Hz)")
+    periods: float = Field(10.0, ge=1, le=1e4, description="how long the table shakes, periods (at least one)")
+    samples_per_period: int = Field(40, ge=8, le=10_000, description="series samples per period of the motion")
+    pin_width: float = Field(1e-3, gt=0, le=1, description="width of each pin over a top corner of the rock, m")
+    pin_height: float = Field(5e-4, gt=0, le=1, description="height of each pin, m")
+    wall_stiffness_factor: float = Field(1.1, gt=0, le=1000, description="table and pin kn / rock kn, - (the "
+                                         "cutting container's, seed 4.2.2)")
+    dt_safety: float = Field(0.15, gt=0, le=1, description="time step / sqrt(m_min / k_max), -")
+
+    @property
+    def omega(self) -> float:
+        return 2 * math.pi * self.frequency
+
+    @property
+    def duration(self) -> float:
+        return self.periods / self.frequency
+
+    def check(self, dt: float, rock_width: float, rock_height: float) -> None:
+        """ValueError naming the field and the limit: a period under MIN_STEPS_PER_PERIOD time
+        steps, or pins that cover the rock."""
+        period = 1.0 / self.frequency
+        if period < MIN_STEPS_PER_PERIOD * dt:
+            raise ValueError(f"shaking.frequency = {self.frequency:g} Hz: its period {period:.4g} s is shorter than "
+                             f"{MIN_STEPS_PER_PERIOD} time steps ({MIN_STEPS_PER_PERIOD * dt:.4g} s); allowed: <= "
+                             f"{1.0 / (MIN_STEPS_PER_PERIOD * dt):.4g} Hz")
+        if 2 * self.pin_width >= rock_width:
+            raise ValueError(f"shaking.pin_width = {self.pin_width:g} m: two pins cover the whole rock "
+                             f"({rock_width:g} m wide); allowed: < {rock_width / 2:g} m")
+        if self.pin_height >= rock_height:
+            raise ValueError(f"shaking.pin_height = {self.pin_height:g} m: taller than the rock ({rock_height:g} m); "
+                             f"allowed: < {rock_height:g} m")
+
+    def table_y(self, time) -> np.ndarray:
+        """The table's displacement at `time` (s since the shaking began), m."""
+        return self.amplitude * np.sin(self.omega * np.asarray(time, dtype=float))

@@ -101,10 +101,12 @@ def _registry() -> dict[str, Scene]:
     from .ccs import CcsScene
     from .specimen import SpecimenScene
     from .cutting import CuttingScene
+    from .shaking import ShakingScene
     from .tension import TensionScene
     from .ucs import UcsScene
 
-    return {s.name: s for s in (SpecimenScene(), UcsScene(), CuttingScene(), TensionScene(), CcsScene())}
+    return {s.name: s for s in (SpecimenScene(), UcsScene(), CuttingScene(), TensionScene(), CcsScene(),
+                                ShakingScene())}
 
 
 SCENES: dict[str, Scene] = _registry()

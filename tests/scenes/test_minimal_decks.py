@@ -69,6 +69,9 @@ CASES = {
     "cutting-ch4": (["cleaning.enabled=false", "damping_layer.enabled=false", "output.dump_interval=0",
                      "bottom_hole.pressure=0"], [],
                     ["cleaning", "damping layer", "particle dump", "bottom-hole pressure"]),
+    # the shaking table: the rock, the table, its pins; none of the tests' or the cut's components
+    "shaking": ([], None, ["seating", "confinement", "cleaning", "damping layer", "particle dump",
+                           "bottom-hole pressure", "break record"]),
 }
 
 
