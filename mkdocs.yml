@@ -39,6 +39,7 @@ nav:
       - Confined compression (CCS): scenes/ccs.md
       - Cutting: scenes/cutting.md
       - Shaking table: scenes/shaking.md
+      - Loose sand: scenes/loose-sand.md
       - The moving rock window: moving-window.md
   - Studies:
       - Cutting results as measurements: studies/measurements.md

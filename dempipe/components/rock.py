@@ -30,6 +30,10 @@ class Rock(Strict):
         "only), so bonds across the x boundary are made like any other; the tiles of the moving rock window "
         "(docs/moving-window.md, issue 16) are cut from it"
     )
+    bonded: bool = Field(
+        True, description="false: loose sand, the same packing with no bonds (seed 5.3.1, Ledgerwood's rock with "
+        "every bond deleted); its contacts start open, so nothing is released; cut it under a bottom-hole "
+        "pressure raised in steps (bottom_hole.ramp_time)")
 
     @property
     def max_diameter(self) -> float:

@@ -21,6 +21,8 @@ from .base import Strict
 class SurfacePressure(Strict):
     pressure: float = Field(0.0, ge=0, le=1e9, description="bottom-hole pressure on the exposed surface, Pa (0: off)")
     right_side: bool = Field(True, description="also on the right side (seed chapter 4)")
+    ramp_time: float = Field(0.0, ge=0, le=10, description="the pressure rises linearly from 0 over this time, s "
+                             "(0: applied at once); a loose rock needs one (seed 5.3.1.1, docs/scenes/loose-sand.md)")
 
     @staticmethod
     def tiling(length: float, max_diameter: float) -> tuple[int, float]:

@@ -212,6 +212,12 @@ class CuttingScene(OnSpecimen):
             vib.check(step.dt, (steps + sum(n for _, n in ramp)) * step.dt)
         except ValueError as exc:
             raise InputError(str(exc)) from None
+        bhp = sc.bottom_hole
+        reach = max(0.0, study_start(sc) - x0) / cut.vx  # when the edge reaches the study region, s (about)
+        if bhp.pressure > 0 and bhp.ramp_time > 0 and bhp.ramp_time >= reach:
+            raise InputError(f"bottom_hole.ramp_time = {bhp.ramp_time:g} s: the pressure would still be rising when the "
+                             f"cutter reaches the study region (after ~{reach:.4g} s at {cut.vx:g} m/s); allowed: "
+                             f"< {reach:.4g} s")
         layer = sc.damping_layer
         window = window_context(sc, step.dt, x_stop, steps, len(points), sctx)
         rock_end = window["tiles"] * rock.width if window["enabled"] else rock.width
@@ -250,6 +256,7 @@ class CuttingScene(OnSpecimen):
                          "x_lo": x0 - cut.reach_back() - d_cut, "x_hi": x0 + sc.cleaning.ahead,
                          "y_lo": rock.height + sc.cleaning.height},
             "bhp": {"pressure": sc.bottom_hole.pressure, "right_side": sc.bottom_hole.right_side,
+                    "ramp_time": sc.bottom_hole.ramp_time,
                     "col_width": col_width, "row_height": row_height},
             "steps": steps, "series_every": series_every,
             "dump_every": max(1, round(out.dump_interval / step.dt)) if out.dump_interval > 0 else 0,

@@ -257,7 +257,7 @@ class SpecimenScene(Scene):
             if reports:
                 metrics.update(joint_lambda_mean=reports[0]["mean_lambda"],
                                joints_lambda_reduced=reports[0]["reduced"])
-        check_specimen(metrics)
+        check_specimen(metrics, scenario.rock.bonded)
         return metrics
 
     def figures(self, run_dir: Path, scenario, material, prepared: Prepared, metrics: dict,
@@ -296,13 +296,14 @@ def engine_key(deck: str) -> str:
     return hashlib.sha256(deck.encode()).hexdigest()[:16]
 
 
-def check_specimen(m: dict) -> None:
-    """A finished specimen must be a specimen: atoms, bonds, finite numbers."""
+def check_specimen(m: dict, bonded: bool = True) -> None:
+    """A finished specimen must be a specimen: atoms, bonds (none for loose sand), finite numbers."""
     bad = [k for k, v in m.items() if isinstance(v, float) and not math.isfinite(v)]
     if bad:
         raise SimulationError(f"specimen metrics not finite: {', '.join(bad)}")
-    if m["disks"] <= 0 or m["bonds_installed"] <= 0:
-        raise SimulationError(f"specimen has {m['disks']} disks and {m['bonds_installed']} bonds")
+    if m["disks"] <= 0 or (m["bonds_installed"] <= 0) == bonded:
+        raise SimulationError(f"specimen has {m['disks']} disks and {m['bonds_installed']} bonds"
+                              + ("" if bonded else " (loose sand: rock.bonded = false makes none)"))
 
 
 def store_in_cache(cache: Path, run_dir: Path, metrics: dict) -> None:
