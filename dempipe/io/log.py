@@ -43,6 +43,7 @@ INTEGER_KEYWORDS = frozenset({"Step", "Elapsed", "Elaplong", "Atoms", "Bonds", "
                               "Impropers", "Nbuild", "Ndanger"})
 _LOOP = re.compile(r"Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _MEMORY = ("Per MPI rank memory allocation", "Memory usage per processor")  # since 2017; before
+_MBYTES = re.compile(r"=\s*(.*?)\s*Mbytes")
 _MULTI = re.compile(r"^-+ Step\s+(\S+) -+ CPU =\s+(\S+) \(sec\) -+\s*$")
 _PAIRS = re.compile(r"^\s*(\S+\s*=\s*\S+\s*)+$")
 _PAIR = re.compile(r"(\S+)\s*=\s*(\S+)")
@@ -64,6 +65,7 @@ class Run:
     atoms: Optional[int] = None
     line: int = 0  # the log line of the thermo header
     breakdown: dict[str, float] = field(default_factory=dict)  # "MPI task timing breakdown", avg s
+    memory_mb: Optional[float] = None  # "Per MPI rank memory allocation": the largest rank's, Mbytes
     @property
     def complete(self) -> bool:
         return self.loop_time_s is not None
@@ -97,11 +99,12 @@ def read_log(path: str | Path) -> Log:
     log = Log(source.path, None)
     table: Optional[_Table] = None
     expect_header = False  # after the memory line: the next lines open the run's thermo output
+    memory: Optional[float] = None  # the memory line's, for the run whose header follows it
 
     def close(number: int, loop=None):
         nonlocal table
         if table is not None:
-            run = Run(table.frame(source, complete=loop is not None), line=table.line)
+            run = Run(table.frame(source, complete=loop is not None), line=table.line, memory_mb=memory)
             if loop:
                 run.loop_time_s, run.procs, run.steps, run.atoms = (float(loop[1]), int(loop[2]), int(loop[3]),
                                                                     int(loop[4]))
@@ -128,6 +131,11 @@ def read_log(path: str | Path) -> Log:
         if text.startswith(_MEMORY):
             close(number)
             expect_header = True
+            m = _MBYTES.search(text)
+            try:  # "(min/avg/max) = 4.3 | 4.3 | 4.3 Mbytes", or one number before 2017
+                memory = max(float(v) for v in m.group(1).split("|")) if m else None
+            except ValueError:
+                memory = None
             continue
         if table is None and (expect_header or _header_at(lines, number - 1)):
             table = _Table.start(text, number)

@@ -17,6 +17,7 @@ def test_two_runs_with_a_changed_thermo_style(lammps_outputs):
     assert first.thermo["Step"].tolist() == [0, 50, 100] and second.thermo["Step"].tolist() == [100, 150, 200]
     assert first.thermo["Step"].dtype == np.int64
     assert (first.procs, first.steps, first.atoms) == (2, 100, 192) and first.complete
+    assert first.memory_mb > 0 and second.memory_mb > 0  # each run's "Per MPI rank memory allocation"
     assert second.loop_time_s > 0 and second.steps == 100
     assert set(second.breakdown) >= {"Pair", "Neigh", "Comm", "Output", "Modify", "Other"}
     assert sum(second.breakdown.values()) == pytest.approx(second.loop_time_s, rel=0.05, abs=1e-4)
@@ -42,6 +43,7 @@ def test_log_cut_off_inside_a_run(tmp_path):
     (run,) = log.runs
     # the last line has no newline: it may be cut inside its number (1.25 read as 1.0), left out
     assert not run.complete and run.thermo["Step"].tolist() == [0, 50]
+    assert run.memory_mb == 4.3
     assert log.warnings == ["Something odd (src/thermo.cpp:1)"]
 
 
