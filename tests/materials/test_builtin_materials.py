@@ -114,12 +114,15 @@ def allowed(name: str, prop: str) -> tuple[float, float]:
     return target - half, target + half
 
 
-# CI runs a rotating subset: one rock's whole re-test chosen by the day (the date's ordinal modulo 9),
-# so every rock is re-tested every nine days, and the demo's rock's UCS test (UCS, E, nu) every time;
+# CI runs a rotating subset: one rock's re-test chosen by the day (the date's ordinal modulo 9), so
+# every rock is re-tested every nine days, and the demo's rock's UCS test (UCS, E, nu) every time;
 # a rock's tests run side by side on the 2 cores (the whole re-test of a parallel-bond rock ~1 min,
-# of a flat-joint rock 2.5-4 min: its confined test at 2000 psi is the longest).
-# `DEMPIPE_MATERIALS=all pytest tests/materials` runs them all; `DEMPIPE_MATERIALS=weak,carthage`
-# picks; `python benchmarks/materials_scatter.py` runs every rock's re-tests on three seeds.
+# of a flat-joint rock 2.5-4 min, of which its confined test at 2000 psi is 1.5-3 min). In the
+# rotation a flat-joint rock's confined test is left out (its friction angle is held as measured,
+# never calibrated; the suite must stay under 15 minutes on 2 cores): UCS, strong-bond E and nu,
+# and T. `DEMPIPE_MATERIALS=all pytest tests/materials` runs every re-test of every rock, the
+# confined ones included; `DEMPIPE_MATERIALS=weak,carthage` picks (whole re-tests);
+# `python benchmarks/materials_scatter.py` runs every rock's re-tests on three seeds.
 DEMO_ROCK = "medium"
 ROTATING = list(RETESTS)
 
@@ -198,11 +201,13 @@ def test_a_shipped_rock_re_tested_at_the_defaults_gives_what_its_file_promises(n
     if name not in selected():
         pytest.skip(f"{name}: not in today's rotating subset {selected()} (DEMPIPE_MATERIALS=all runs it)")
     cases = retest_cases(name, tmp_path)
+    if os.environ.get("DEMPIPE_MATERIALS", "rotate").strip() == "rotate" and is_flat_joint(load_material(name)):
+        cases.pop("ccs", None)  # the rotation's subset (above)
     # two at a time on the 2 cores, the confined test (the longest) first
     order = sorted(cases, key=lambda c: c != "ccs")
     with ThreadPoolExecutor(min(2, os.cpu_count() or 1)) as pool:
         futures = {c: pool.submit(execute, cases[c][0], cases[c][1],
                                   RunOptions(runs_dir=tmp_path / c, cache_dir=cache_dir)) for c in order}
         runs = {c: f.result() for c, f in futures.items()}
-    assert set(runs) == {case for case, _, _ in held_metrics(name).values()}
+    assert set(runs) == {case for case, _, _ in held_metrics(name).values()} - ({"ccs"} - set(cases))
     _check(name, runs)

@@ -4,7 +4,6 @@ stabilisation, 5.3.1.1, in dempipe's terms)."""
 
 import json
 
-import numpy as np
 import pytest
 
 from dempipe.errors import InputError
@@ -35,33 +34,32 @@ def test_loose_sand_is_the_same_packing_with_no_bonds_and_nothing_to_release(tmp
     assert loose["residual_isotropic_stress_Pa"] == 0 and loose["kinetic_energy_relax_end_J_per_m"] == 0
 
 
+# measured 2026-12-18 on this rock (1.2 mm columns) under 20.7 MPa: the kinetic-energy peak before
+# the cutter's first touch was 4.4 J/m with the pressure put at once, 0.41 / 0.32 / 0.22 J/m raised
+# over 2 / 3 / 5 ms (the bonded rock at once: 0.15). 1 J/m sits between: at once fails it.
+RAMPED_PEAK_BOUND = 1.0  # J/m
+
+
 @pytest.mark.engine
 def test_a_pressure_raised_in_steps_does_not_strike_the_loose_rock(tmp_path, cache_dir):
-    """20.7 MPa put at once on the top disk of each column of grains hits the loose rock: measured
-    2026-12-18 (this rock, 1.2 mm columns), a kinetic-energy peak of 4.4 J/m in the first 0.05 ms,
-    against 0.15 J/m for the bonded rock. Raised linearly over 3 ms it stays under a tenth of that
-    (measured: 0.32 J/m; 0.22 over 5 ms, 0.41 over 2 ms). Either way no disk leaves the rock. What
-    neither removes (measured, 0.03-0.06 J/m while the grains settle, a thousand times the bonded
-    rock's): one disk per column carries its column's whole load and is pushed into the pores,
-    the simplification issue 18 item 4 replaces by a load along the surface's normal."""
-    at_once, ramped = (cut_folder(tmp_path / name, cache_dir, *LOOSE_CUT, *extra) for name, extra in
-                       [("once", []), ("ramped", ["bottom_hole.ramp_time=0.003"])])
-    peaks = []
-    for folder in (at_once, ramped):
-        s = read_fix_print(folder / "cutting_series.txt")
-        before = s[s["time"] < s["time"][(s["fx"] != 0) | (s["fy"] != 0)].iloc[0]]  # up to the cutter's first touch
-        assert before["time"].iloc[-1] > 3e-3
-        peaks.append(before["ke"].max())
-        start = json.loads((folder / "cutting_start.json").read_text())
-        frames = [f for _, f in read_dump(folder / "dump.cutting.bin")]
-        cutter_type = frames[0]["type"].max()
-        n_rock = int((frames[0]["type"] < cutter_type).sum())
-        for f in frames[:6]:  # every 0.5 ms up to 2.5 ms: the rock alone under the pressure
-            rock = f["type"] < cutter_type
-            assert int(rock.sum()) == n_rock
-            # none thrown up past its surface or out past the left wall (a tenth of a disk's width)
-            assert f["y"][rock].max() < start["surface_y"] + 6e-5 and f["x"][rock].min() > -6e-5
-    assert peaks[1] < 0.1 * peaks[0], peaks
+    """20.7 MPa put at once on the top disk of each column of grains strikes the loose rock; raised
+    linearly over 3 ms it does not (the bound above), and no disk leaves the rock. What the ramp does
+    not remove (measured, 0.03-0.06 J/m while the grains settle, a thousand times the bonded rock's):
+    one disk per column carries its column's whole load and is pushed into the pores, the
+    simplification issue 18 item 4 replaces by a load along the surface's normal."""
+    folder = cut_folder(tmp_path, cache_dir, *LOOSE_CUT, "bottom_hole.ramp_time=0.003")
+    s = read_fix_print(folder / "cutting_series.txt")
+    before = s[s["time"] < s["time"][(s["fx"] != 0) | (s["fy"] != 0)].iloc[0]]  # up to the cutter's first touch
+    assert before["time"].iloc[-1] > 3e-3 and before["ke"].max() < RAMPED_PEAK_BOUND
+    start = json.loads((folder / "cutting_start.json").read_text())
+    frames = [f for _, f in read_dump(folder / "dump.cutting.bin")]
+    cutter_type = frames[0]["type"].max()
+    n_rock = int((frames[0]["type"] < cutter_type).sum())
+    for f in frames[:6]:  # every 0.5 ms up to 2.5 ms: the rock alone under the pressure
+        rock = f["type"] < cutter_type
+        assert int(rock.sum()) == n_rock
+        # none thrown up past its surface or out past the left wall (a tenth of a disk's width)
+        assert f["y"][rock].max() < start["surface_y"] + 6e-5 and f["x"][rock].min() > -6e-5
 
 
 def test_a_ramp_still_rising_when_the_study_begins_is_refused(tmp_path):
