@@ -256,13 +256,16 @@ def study_convergence(scenario: str = typer.Argument(..., help="built-in scenari
                       force: bool = typer.Option(False, "--force", help="run again runs already done"),
                       templates: Optional[Path] = typer.Option(None, "--templates", help=TEMPLATES_HELP),
                       cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="specimen cache"),
-                      max_wall: Optional[float] = typer.Option(None, "--max-wall", help=MAX_WALL_HELP)):
+                      max_wall: Optional[float] = typer.Option(None, "--max-wall", help=MAX_WALL_HELP),
+                      replicates: int = typer.Option(1, "--replicates", help="runs per value on successive "
+                                                     "rock.seed values, pooled (between-replicate 95 % CIs)"),
+                      jobs: int = typer.Option(1, "--jobs", help="replicates run at once (jobs x --np at most the cores)")):
     """Run SCENARIO at each value of one field; table (CSV, Markdown) and figure of speed against
     error; the last line printed is the study folder."""
     from .study import convergence
 
     opts = _study_options(np, runs_dir, force, templates, cache_dir, max_wall)
-    _print_study(lambda: convergence(scenario, vary, set_, opts, metric), "convergence.md")
+    _print_study(lambda: convergence(scenario, vary, set_, opts, metric, replicates, jobs), "convergence.md")
 
 
 def _study_options(np, runs_dir, force, templates, cache_dir, max_wall):

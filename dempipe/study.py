@@ -110,23 +110,36 @@ def numeric_metrics(metrics: dict) -> dict:
 
 
 def convergence(ref: str, vary: str, overrides=(), options: RunOptions = RunOptions(),
-                metric: Optional[str] = None) -> StudyResult:
-    """Run `ref` at each value of one field into a study folder; write the table and figure."""
+                metric: Optional[str] = None, replicates: int = 1, jobs: int = 1) -> StudyResult:
+    """Run `ref` at each value of one field into a study folder; write the table and figure.
+
+    With `replicates` = N > 1 each value is N runs on rock.seed base..base+N-1 (`dempipe.replicates`,
+    `jobs` at a time): its metrics are their pooled means and each `_ci95` the between-replicate
+    Student t interval, which covers a chaotic cut's seed-to-seed scatter (one run's batch-means
+    interval does not); its cost is the replicates' mean."""
+    from . import replicates as reps
+
+    reps.check_counts(replicates, jobs, options.ranks)
     field, values = parse_vary(vary)
     overrides = list(overrides)
     if any(o.split("=", 1)[0].strip() == field for o in overrides):
         raise InputError(f"--set {field}: the field the study varies cannot also be set")
     resolved = [runs.resolve(ref, overrides + [f"{field}={v!r}"], options.templates) for v in values]
     scene = resolved[0].scene.name
-    study_dir = open_study(options, f"study-convergence-{scene}", [field, [r.digest for r in resolved]],
+    study_dir = open_study(options, f"study-convergence-{scene}",
+                           [field, [r.digest for r in resolved]] + ([replicates] if replicates > 1 else []),
                            {"study": "convergence", "scenario": ref, "field": field, "values": values,
-                            "set": overrides, "runs": [r.name for r in resolved]})
+                            "set": overrides, "runs": [r.name for r in resolved], "replicates": replicates})
     t_study = time.time()
     rows, messages = [], []
     child = replace(options, runs_dir=study_dir)
     for value, res in zip(values, resolved):
         t0 = time.time()
         row = {field: value, "run": res.name}
+        if replicates > 1:
+            rows.append(_replicated_level(ref, overrides + [f"{field}={value!r}"], row, replicates, jobs, child,
+                                          messages, t0))
+            continue
         try:
             run = runs.execute_resolved(res, child)
             messages += run.messages
@@ -149,7 +162,7 @@ def convergence(ref: str, vary: str, overrides=(), options: RunOptions = RunOpti
         runs.write_status(study_dir, "failed", reason=str(exc), wall_time_s=time.time() - t_study)
         raise SimulationError(f"study {study_dir}: {exc}", run_dir=study_dir) from None
     metric_names = [c for c in table.columns
-                    if c not in {field, "run", "state", "reason", *conv.COST_COLUMNS}
+                    if c not in {field, "run", "state", "reason", "replicates_done", *conv.COST_COLUMNS}
                     and not c.endswith(("_ci95", "_n_eff"))
                     and pd.api.types.is_numeric_dtype(table[c])]
     table = conv.relative_errors(table, metric_names, reference)
@@ -160,11 +173,38 @@ def convergence(ref: str, vary: str, overrides=(), options: RunOptions = RunOpti
     if metric not in metric_names:
         raise InputError(f"--metric {metric!r}: not a metric of this study; allowed: {', '.join(metric_names)}")
     table.to_csv(study_dir / "convergence.csv", index=False)
-    (study_dir / "convergence.md").write_text(markdown(table, field, metric_names, reference))
+    (study_dir / "convergence.md").write_text(markdown(table, field, metric_names, reference, replicates))
     figure(table, field, metric, reference, study_dir / "convergence.png")
     runs.write_status(study_dir, "done", wall_time_s=time.time() - t_study, reference=table.at[reference, "run"],
                       failed=int((table["state"] != "done").sum()))
     return StudyResult(study_dir, table, reference, metric, messages)
+
+
+def _replicated_level(ref: str, overrides: list, row: dict, n: int, jobs: int, options: RunOptions,
+                      messages: list, t0: float) -> dict:
+    """One value of a replicated convergence study: its replicates' pooled metrics (a `_ci95` the
+    between-replicate interval) and their mean cost; failed where fewer than two finished."""
+    from . import replicates as reps
+
+    try:
+        result = reps.run_replicates(ref, overrides, n=n, jobs=jobs, options=options)
+    except SimulationError as exc:
+        messages.append(f"{overrides[-1]}: failed: {exc}")
+        return dict(row, state="failed", reason=str(exc), wall_time_s=time.time() - t0)
+    messages += result.messages
+    row["run"] = result.path.name
+    summary = result.summary
+    if summary["replicates_done"] < 2:
+        reason = f"{summary['replicates_done']} of {n} replicates finished: no between-replicate interval"
+        messages.append(f"{overrides[-1]}: failed: {reason}")
+        return dict(row, state="failed", reason=reason, wall_time_s=time.time() - t0)
+    costs = [run_cost(result.path / r["run"], r, r["wall_time_s"]) for r in result.rows if r["state"] == "done"]
+    row.update({k: float(np.nanmean([c[k] for c in costs])) for k in conv.COST_COLUMNS})
+    row.update({"state": "done", "replicates_done": summary["replicates_done"]})
+    for name, m in summary["metrics"].items():
+        row[name] = m["mean"]
+        row[f"{name}_ci95"] = m["ci95"]
+    return row
 
 
 def _fmt(v) -> str:
@@ -175,11 +215,14 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def markdown(table: pd.DataFrame, field: str, metrics: list[str], reference: int) -> str:
+def markdown(table: pd.DataFrame, field: str, metrics: list[str], reference: int, replicates: int = 1) -> str:
     """The study as Markdown: what each run cost, then each metric per value with its error."""
+    each = (f"Each value is {replicates} replicates (rock.seed base..base+{replicates - 1}): a metric is their pooled "
+            f"mean ± the between-replicate 95 % interval (Student t; the table's first part: one run's mean cost)"
+            if replicates > 1 else "A metric is value ± its 95 % CI (one run: batch means within it)")
     lines = [provenance(f"study convergence --vary {field}=..."), "",
              f"Convergence in `{field}`; reference (the most expensive run): {field} = "
-             f"{_fmt(table.at[reference, field])}. A metric is value ± its 95 % CI; a knob's change is "
+             f"{_fmt(table.at[reference, field])}. {each}; a knob's change is "
              f"an error only where it is beyond the combined CIs of the run and the reference.", "",
              f"| {field} | state | particles | steps | LAMMPS time (s) | wall time (s) | atom-steps/s | speed-up |",
              "|---|---|---|---|---|---|---|---|"]

@@ -79,6 +79,27 @@ def test_tiny_ucs_time_step_study_writes_table_and_figure(tmp_path, cache_dir):
 
 
 @pytest.mark.engine
+def test_a_replicated_study_pools_each_value_over_its_seeds(tmp_path, cache_dir):
+    """--replicates 2: each value is a replicates folder of two seeds; its metric is their mean and
+    its interval the Student t half-width between them, t(0.975, 1) |a - b| / 2 (n = 2: s = |a - b|
+    / sqrt 2, half-width t s / sqrt 2), the one that covers seed-to-seed scatter."""
+    quick = TINY_UCS + ["loading.platen_speed=0.1"]  # 4x faster; the pooling does not need quasi-statics
+    result = convergence("ucs", "loading.dt_safety=0.3,0.15", quick, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir),
+                         replicates=2, jobs=2)
+    table, folder = result.table, result.path
+    assert (table["state"] == "done").all() and list(table["replicates_done"]) == [2, 2]
+    for _, row in table.iterrows():
+        level = folder / row["run"]
+        assert row["run"].startswith("replicates-ucs-")
+        values = [json.loads((level / r / "metrics.json").read_text())["ucs_Pa"]
+                  for r in pd.read_csv(level / "replicates.csv")["run"]]
+        assert row["ucs_Pa"] == pytest.approx(sum(values) / 2, rel=1e-12)
+        assert row["ucs_Pa_ci95"] == pytest.approx(12.7062047 * abs(values[0] - values[1]) / 2, rel=1e-6)
+    assert "Each value is 2 replicates" in (folder / "convergence.md").read_text()
+    assert table["steps"][1] > 1.5 * table["steps"][0]  # the replicates' mean cost, per value
+
+
+@pytest.mark.engine
 def test_a_failed_run_is_a_row_and_the_study_goes_on(tmp_path, cache_dir):
     """One sample per 1 % of strain gives the UCS test two samples before its peak is passed: the
     scene's own check fails that run, for real (it ran LAMMPS to the end), and it is a failed row
