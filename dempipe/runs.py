@@ -414,7 +414,15 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
 
 def _reanalyse_reused(run: Run, res: Resolved) -> None:
     """A reused folder analysed by other analysis code: its metrics again from its files. Where
-    the current analysis refuses the files, the run is failed with the reason (not reused)."""
+    the current analysis refuses the files, the run is failed with the reason (not reused). A
+    folder whose metrics are another folder's (a specimen loaded from the cache: the entry's
+    statistics, written by the deck that made it) keeps them and takes the digest."""
+    metrics = read_metrics(run.path)
+    if not res.scene.analysed_here(metrics):
+        status = read_status(run.path)
+        info = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
+        write_status(run.path, "done", **dict(info, analysis=analysis_digest()))
+        return
     try:
         reanalyse(run.path, res.scene, res.scenario, res.material, res.prepared)
     except (SimulationError, ValueError, FileNotFoundError) as exc:

@@ -169,3 +169,22 @@ def test_a_reused_folder_analysed_by_other_analysis_code_is_analysed_again(small
     third = execute("ucs", LAB_QUICK, options)
     assert third.reused and not any("analysed again" in m for m in third.messages)
     assert (folder / "metrics.json").stat().st_mtime_ns == before
+
+
+@pytest.mark.engine
+def test_a_reused_specimen_loaded_from_the_cache_keeps_its_metrics_under_new_analysis_code(small_specimen, cache_dir,
+                                                                                         tmp_path):
+    """Its metrics are its cache entry's (the deck that made it wrote them): there is nothing here
+    to analyse again, so it takes the digest and is reused, not failed."""
+    from dempipe.runs import analysis_digest, execute, read_status
+    from dempipe.scenes import RunOptions
+    from tests.conftest import SMALL
+
+    options = RunOptions(runs_dir=tmp_path, cache_dir=cache_dir)
+    loaded = execute("specimen", SMALL, options)  # the session's small specimen is in the cache
+    assert loaded.metrics["from_cache"] and not small_specimen.metrics["from_cache"]
+    status = read_status(loaded.path)
+    (loaded.path / "status.json").write_text(json.dumps(dict(status, analysis="0" * 16)))
+    again = execute("specimen", SMALL, options)
+    assert again.reused and again.path == loaded.path and again.metrics == loaded.metrics
+    assert read_status(loaded.path)["state"] == "done" and read_status(loaded.path)["analysis"] == analysis_digest()

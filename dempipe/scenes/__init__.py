@@ -91,6 +91,11 @@ class Scene:
         empty: every numeric metric is listed instead."""
         return []
 
+    def analysed_here(self, metrics: dict) -> bool:
+        """Whether the folder's metrics come from its own files (so `analyze` can compute them
+        again); a specimen loaded from the cache holds its cache entry's."""
+        return True
+
     def figures(self, run_dir: Path, scenario, material, prepared: Prepared, metrics: dict,
                 out_dir: Path) -> list[Path]:
         """Write the run's PNGs (`dempipe.plots`) into out_dir; returns their paths."""

@@ -241,6 +241,9 @@ class SpecimenScene(Scene):
             return ["scenario.toml", "material.toml", "in.load.lammps", "log.load.lammps", *kept]
         return super().needed_files(run_dir, prepared, metrics) + kept
 
+    def analysed_here(self, metrics: dict) -> bool:
+        return not metrics.get("from_cache")
+
     def analyze(self, run_dir: Path, scenario, material, prepared: Prepared) -> dict:
         """The generation's statistics (specimen_stats.json, written by the deck). A folder that
         loaded its specimen from the cache has none: the cache entry's metrics.json holds them."""
