@@ -299,11 +299,16 @@ def reanalyse(run_dir: Path, scene, scenario, material, prepared, warnings=()) -
         metrics["warnings"] = list(metrics.get("warnings", [])) + list(warnings)
     _check_metrics(metrics)
     (run_dir / METRICS).write_text(json.dumps(metrics, indent=2, sort_keys=True))
-    status = read_status(run_dir)
-    if status["state"] == "done":
-        info = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
-        write_status(run_dir, "done", **dict(info, analysis=analysis_digest()))
+    if read_status(run_dir)["state"] == "done":
+        _record_digest(run_dir)
     return metrics
+
+
+def _record_digest(run_dir: Path) -> None:
+    """A done folder's status.json, kept as it is, with the current analysis digest."""
+    status = read_status(run_dir)
+    info = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
+    write_status(run_dir, "done", **dict(info, analysis=analysis_digest()))
 
 
 def _check_metrics(metrics: dict) -> None:
@@ -419,9 +424,7 @@ def _reanalyse_reused(run: Run, res: Resolved) -> None:
     statistics, written by the deck that made it) keeps them and takes the digest."""
     metrics = read_metrics(run.path)
     if not res.scene.analysed_here(metrics):
-        status = read_status(run.path)
-        info = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
-        write_status(run.path, "done", **dict(info, analysis=analysis_digest()))
+        _record_digest(run.path)
         return
     try:
         reanalyse(run.path, res.scene, res.scenario, res.material, res.prepared)
