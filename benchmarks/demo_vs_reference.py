@@ -48,11 +48,15 @@ def fmt(m: dict, scale: float) -> str:
     return f"{m['mean'] * scale:.4g} ± {half} ({m['n']})"
 
 
-def render(demo: pathlib.Path, ref: pathlib.Path) -> str:
-    d, r = (json.loads((p / "summary.json").read_text()) for p in (demo, ref))
-    rows = ["| metric | demo: mean ± 95 % (replicates) | reference: mean ± 95 % (replicates) | demo - reference "
-            "| beyond the combined CI | within 15 % |", "|---|---|---|---|---|---|"]
-    for key, label, scale, unit in METRICS:
+def comparison(d: dict, r: dict, names: tuple[str, str] = ("demo", "reference"), metrics=METRICS,
+               target: float = TARGET) -> list[str]:
+    """Markdown rows: each metric's pooled mean +- 95 % of two replicate summaries (summary.json),
+    their difference, whether it is beyond the combined interval sqrt(ci_a^2 + ci_b^2) (two
+    independent estimates) and whether it is within `target` of the second."""
+    a, b = names
+    rows = [f"| metric | {a}: mean ± 95 % (replicates) | {b}: mean ± 95 % (replicates) | {a} - {b} "
+            f"| beyond the combined CI | within {100 * target:.0f} % |", "|---|---|---|---|---|---|"]
+    for key, label, scale, unit in metrics:
         if key not in d["metrics"] or key not in r["metrics"]:
             continue
         dm, rm = d["metrics"][key], r["metrics"][key]
@@ -62,7 +66,13 @@ def render(demo: pathlib.Path, ref: pathlib.Path) -> str:
         beyond = "-" if not math.isfinite(combined) else ("yes" if abs(diff) > combined else "no")
         rel = diff / rm["mean"] if rm["mean"] else math.nan
         rows.append(f"| {label} ({unit}) | {fmt(dm, scale)} | {fmt(rm, scale)} | {diff * scale:+.3g} ({100 * rel:+.0f} %) "
-                    f"| {beyond} | {'yes' if abs(rel) <= TARGET else 'no'} |")
+                    f"| {beyond} | {'yes' if abs(rel) <= target else 'no'} |")
+    return rows
+
+
+def render(demo: pathlib.Path, ref: pathlib.Path) -> str:
+    d, r = (json.loads((p / "summary.json").read_text()) for p in (demo, ref))
+    rows = comparison(d, r)
     table = pd.read_csv(ref / "replicates.csv")
     scen = json.loads((ref / "study.json").read_text())
     from dempipe.runs import resolve
