@@ -601,8 +601,11 @@ class Calibration:
                     if rnd == 0 or off:
                         steps[name]()
                 got = self.verify()
-                if all(self.within(k, got.get(k)) for k in self._checked()):
-                    stop = "every target within tolerance" + (" but T (given up: see findings)" if self.t_unreachable else "")
+                checked = self._checked()
+                if all(self.within(k, got.get(k)) for k in checked):
+                    stop = ("every target within tolerance" if set(checked) >= set(self.targets) else
+                            f"every target its steps search ({', '.join(checked)}) within tolerance")
+                    stop += " but T (given up: see findings)" if self.t_unreachable else ""
                     break
         except BudgetSpent as exc:
             stop = str(exc)
