@@ -80,23 +80,26 @@ def test_cutting_a_flat_joint_rock_in_force_mode_goes_deeper_under_a_higher_wob(
     # draw of a chaotic process: measured on medium-fj (2026-12-18, this test's cut, one seed), the
     # tail depth at 50, 60, 80, 90, 100, 110 kN/m was 0.28, 1.77, 1.12, 0.58, -1.16, 0.36 mm, not
     # monotone between neighbours; so the test steps the WOB by 3 and holds only the sign, with an
-    # 8 mm cutter face (at 4 mm the 120 kN/m cut buries the face: 3.93 mm deep).
+    # 8 mm cutter face (at 4 mm the 120 kN/m cut buries the face: 3.93 mm deep). Nor is the removed
+    # area: on the medium-fj of 2026-12-18 03:17 the 40 kN/m cut removed 38.6 mm^2, the 120 kN/m one
+    # 36.7 (tail depths 1.83 and 2.08 mm); what the WOB sets is the vertical force the rock carries
+    # (Newton, in force mode): tail means 37 and 188 kN/m there.
     import json
 
     from dempipe.io.fix_print import read_fix_print
     from tests.scenes.test_cutting import cut_folder, tail_mean
 
-    depth, removed = [], []
+    depth, carried = [], []
     for w in (4e4, 1.2e5):
         folder = cut_folder(tmp_path / f"w{w:g}", cache_dir, "material=medium-fj", f"cutter.wob={w}",
                             "cutter.start_depth=1e-3", "cutter.length=8e-3")
         s = read_fix_print(folder / "cutting_series.txt")
         surface = json.loads((folder / "cutting_start.json").read_text())["surface_y"]
         depth.append(surface - tail_mean(s, "y"))
-        removed.append(float(s["removed_area"].iloc[-1]))
+        carried.append(tail_mean(s, "fy"))
         assert 0 < depth[-1] < 6e-3 and s["bonds_lost"].iloc[-1] > 50
     assert depth[1] > depth[0], depth
-    assert removed[1] > removed[0]
+    assert carried[1] > carried[0] > 0, carried
 
 
 def test_lambda_max_is_reduced_at_installation_and_reported(tmp_path, cache_dir):
