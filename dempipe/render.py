@@ -48,13 +48,14 @@ def _name(value) -> str:
     return value
 
 
-def plugin_for(bond_model: str) -> str:
-    """The path of dempipe's LAMMPS plugin if `bond_model` runs in it (built on first use), else ""."""
+def plugin_for(bond_model: str, plugin_fix: bool = False) -> str:
+    """The path of dempipe's LAMMPS plugin if `bond_model` runs in it or the deck uses one of its
+    fixes (`plugin_fix`; built on first use), else ""."""
     from .components.bonds import BOND_MODELS
     from .plugin import plugin_path
 
     model = BOND_MODELS.get(bond_model)
-    return str(plugin_path()) if model is not None and model.plugin else ""
+    return str(plugin_path()) if plugin_fix or (model is not None and model.plugin) else ""
 
 
 def integrator_for(bond_model: str) -> str:

@@ -1,11 +1,13 @@
 """dempipe's own LAMMPS plugin: the `dem/parallel` and `dem/flatjoint` bond styles (and their
-state fix), built on first use (`python -m dempipe.plugin build` builds it now, `path` says where).
+state fix) and the `dem/surface/pressure` fix (the bottom-hole pressure along the surface's
+normal), built on first use (`python -m dempipe.plugin build` builds it now, `path` says where).
 
 The C++17 sources ship in `dempipe/plugin/src/`. They are compiled once against the headers of
 the pinned LAMMPS wheel (`site-packages/lammps/include/lammps`) and the mpich wheel's
 `include/`, into the cache (`$DEMPIPE_CACHE` or `~/.cache/dempipe`, under `plugin/<key>/`),
 keyed by a hash of the sources, the LAMMPS version and the compiler command; later calls reuse
-it. A deck loads it with `plugin load <path>` only when the material's bond model needs it.
+it. A deck loads it with `plugin load <path>` only when the material's bond model or the scene's
+bottom-hole pressure needs it.
 
 A machine without a C++ compiler gets `PluginUnavailable` (an InputError: nothing started)
 when such a model is asked for; the native LAMMPS bond models need no plugin.
@@ -148,7 +150,7 @@ def _build(cxx: str, folder: Path, path: Path, quiet: bool) -> None:
     tmp = folder / f".{PLUGIN_NAME}.{os.getpid()}.tmp"
     cmd = _command(cxx, sources, tmp)
     if not quiet:
-        print(f"dempipe: building the LAMMPS plugin (dem/parallel, dem/flatjoint) into {folder} ...", file=sys.stderr, flush=True)
+        print(f"dempipe: building the LAMMPS plugin (dem/parallel, dem/flatjoint, dem/surface/pressure) into {folder} ...", file=sys.stderr, flush=True)
     t0 = time.time()
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:

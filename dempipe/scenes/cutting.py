@@ -130,8 +130,8 @@ class CuttingScenario(SpecimenScenario):
         layer are still inside (docs/moving-window.md)."""
         win, d = self.window, self.rock.max_diameter
         if self.bottom_hole.pressure > 0:
-            raise ValueError("bottom_hole.pressure > 0 with window.enabled: not supported yet (its columns are "
-                             "bound to the first tiles; docs/moving-window.md)")
+            raise ValueError("bottom_hole.pressure > 0 with window.enabled: not supported yet (the pressure's "
+                             "grid is bound to the first tiles; docs/moving-window.md); allowed with the window: 0")
         # the rock the front layer covers must be at rest when the next tile makes it bulk again (its
         # disks then become 1/density_factor as heavy): the chip ahead of the edge reaches about a face
         # height (README: chips 5-9 mm ahead of the 8 mm cutter). At 5 mm (layer 3 + 2 mm) the chip
@@ -221,8 +221,12 @@ class CuttingScene(OnSpecimen):
         layer = sc.damping_layer
         window = window_context(sc, step.dt, x_stop, steps, len(points), sctx)
         rock_end = window["tiles"] * rock.width if window["enabled"] else rock.width
-        n_cols, col_width = SurfacePressure.tiling(rock.width, rock.max_diameter)
-        n_rows, row_height = SurfacePressure.tiling(rock.height, rock.max_diameter)
+        bhp_cell, bhp_dilate = SurfacePressure.grid(rock.min_diameter)
+        if bhp.pressure > 0:
+            bhp.require_plugin()
+        box = {"xlo": min(-sctx["pad"], x0 - cut.reach_back() - 2 * d_cut),
+               "xhi": (window["x_max"] if window["enabled"] else rock.width) + sctx["pad"],
+               "ylo": -sctx["pad"], "yhi": rock.height + cut.height() + 2 * d_cut + sctx["pad"]}
         ctx = {
             "rock": rock, "material": material, "contact": sctx["contact"], "neighbor": sctx["neighbor"],
             # the window's deck makes its box and bonds itself (no restart): the specimen's bond model
@@ -230,9 +234,7 @@ class CuttingScene(OnSpecimen):
             "comm_cutoff": sctx["comm_cutoff"], "dt": step.dt, "timestep_notes": list(step.notes),
             "thermo_every": sc.run.thermo_every, "specimen_key": engine_key(spec.decks["in.lammps"]),
             "density_scale": out.density_scale, "rock_density": rho,
-            "box": {"xlo": min(-sctx["pad"], x0 - cut.reach_back() - 2 * d_cut),
-                    "xhi": (window["x_max"] if window["enabled"] else rock.width) + sctx["pad"],
-                    "ylo": -sctx["pad"], "yhi": rock.height + cut.height() + 2 * d_cut + sctx["pad"]},
+            "box": box,
             "cutter": {
                 "type": sctx["tool_type"], "control": cut.control, "wob": cut.wob, "depth": cut.depth,
                 "vx": cut.vx, "mass": cut.mass, "points": points, "diameter": d_cut,
@@ -257,14 +259,15 @@ class CuttingScene(OnSpecimen):
                          "y_lo": rock.height + sc.cleaning.height},
             "bhp": {"pressure": sc.bottom_hole.pressure, "right_side": sc.bottom_hole.right_side,
                     "ramp_time": sc.bottom_hole.ramp_time,
-                    "col_width": col_width, "row_height": row_height},
+                    # the fluid and the rock share the container, up to the box's first top
+                    "x_hi": rock_end, "y_hi": box["yhi"], "cell": bhp_cell, "dilate": bhp_dilate,
+                    "every": SurfacePressure.update_every(bhp_cell, cut.vx, step.dt)},
+            "plugin_fix": bhp.pressure > 0,
             "steps": steps, "series_every": series_every,
             "dump_every": max(1, round(out.dump_interval / step.dt)) if out.dump_interval > 0 else 0,
             "dump_file": out.dump_file, "dump_binary": out.dump_format == "binary",
             "ke_limit": out.ke_limit_factor * 0.5 * cut.mass * cut.vx ** 2,
         }
-        if sc.bottom_hole.pressure > 0:
-            spec.styles += [("compute", "chunk/atom"), ("compute", "reduce/chunk"), ("compute", "chunk/spread/atom")]
         styles = spec.styles + [("fix", "rigid"), ("fix", "addforce"), ("fix", "move"), ("fix", "halt"),
                                 ("fix", "print"), ("command", "change_box"), ("command", "delete_atoms")]
         decks = {"in.lammps": render("cutting.lammps.j2", ctx, templates)}

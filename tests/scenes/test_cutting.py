@@ -194,11 +194,28 @@ def test_cleaning_removes_only_inside_its_region_and_only_loose_disks(tmp_path, 
 
 @pytest.mark.engine
 def test_bottom_hole_pressure_adds_up_to_pressure_times_exposed_length(tmp_path, cache_dir):
-    p = 2e6
-    run = cut(tmp_path, cache_dir, "cutter.control=depth", "cutter.depth=1e-3", f"bottom_hole.pressure={p}")
+    """The load along the surface's normal (the plugin's fix; its own tests are on hand-built
+    lattices, tests/plugin/test_surface_pressure.py) on the real specimen as it is cut."""
+    p, w, h, depth = 2e6, 0.025, 0.006, 1e-3
+    run = cut(tmp_path, cache_dir, "cutter.control=depth", f"cutter.depth={depth}", f"bottom_hole.pressure={p}")
     s = read_fix_print(run.path / "cutting_series.txt")
-    assert abs(-s["pressure_load_y"].mean() - p * 0.025) <= 0.05 * p * 0.025  # top: the width
-    assert abs(-s["pressure_load_x"].mean() - p * 0.006) <= 0.05 * p * 0.006  # right side: the height
+    first = s.iloc[0]
+    # before the cut every column holds rock down to the bottom wall: the vertical load is p x the
+    # width exactly (the divergence theorem on the grid)
+    assert -first["pressure_load_y"] == pytest.approx(p * w, rel=1e-9)
+    # the right side's pressure and the surface's sideways shares push the rock against the left
+    # wall: p x the height of rock there, the specimen's height to within its rough top (one max
+    # diameter, 0.6 mm of 6) and the dilation above it (a quarter min diameter)
+    assert p * (h - 6e-4) <= -first["pressure_load_x"] <= p * (h + 1.5e-4)
+    # while the cutter covers part of the top (its wear flat and what the chip shields, ~1 mm of 25,
+    # measured -1.2 %) the mean vertical load stays within 5 % of p x the width
+    assert abs(-s["pressure_load_y"].mean() - p * w) <= 0.05 * p * w
+    # the fluid stays on the surface: the wetted length (the faces' |dx| + |dy|) is at least the
+    # top and the right side, and at most the Manhattan length of a surface of semicircular bumps
+    # (pi/2 x sqrt 2 its span); a fluid inside the pores would add their perimeters (measured
+    # 40-52 mm against the bound's 73)
+    span = w + h + 2 * depth
+    assert (s["wetted_length"] >= w + h).all() and (s["wetted_length"] <= np.pi / 2 * np.sqrt(2) * span).all()
     assert "bhp" not in resolve("cutting-demo", SMALL_CUT).prepared.decks["in.lammps"]  # 0 = off
 
 

@@ -34,19 +34,19 @@ def test_loose_sand_is_the_same_packing_with_no_bonds_and_nothing_to_release(tmp
     assert loose["residual_isotropic_stress_Pa"] == 0 and loose["kinetic_energy_relax_end_J_per_m"] == 0
 
 
-# measured 2026-12-18 on this rock (1.2 mm columns) under 20.7 MPa: the kinetic-energy peak before
-# the cutter's first touch was 4.4 J/m with the pressure put at once, 0.41 / 0.32 / 0.22 J/m raised
-# over 2 / 3 / 5 ms (the bonded rock at once: 0.15). 1 J/m sits between: at once fails it.
+# measured 2026-12-18 on this rock under 20.7 MPa along the surface's normal: the kinetic-energy
+# peak before the cutter's first touch was 3.44 J/m with the pressure put at once, 0.38 / 0.28 /
+# 0.20 J/m raised over 2 / 3 / 5 ms (the bonded rock at once: 0.18). 1 J/m sits between: at once
+# fails it. (With the former load, the top disk of each 1.2 mm column: 4.4, 0.41 / 0.32 / 0.22, 0.15.)
 RAMPED_PEAK_BOUND = 1.0  # J/m
 
 
 @pytest.mark.engine
 def test_a_pressure_raised_in_steps_does_not_strike_the_loose_rock(tmp_path, cache_dir):
-    """20.7 MPa put at once on the top disk of each column of grains strikes the loose rock; raised
-    linearly over 3 ms it does not (the bound above), and no disk leaves the rock. What the ramp does
-    not remove (measured, 0.03-0.06 J/m while the grains settle, a thousand times the bonded rock's):
-    one disk per column carries its column's whole load and is pushed into the pores, the
-    simplification issue 18 item 4 replaces by a load along the surface's normal."""
+    """20.7 MPa put at once on the loose rock's surface strikes it; raised linearly over 3 ms it
+    does not (the bound above), and no disk leaves the rock. Once the pressure stands, the loose
+    rock's kinetic energy is the bonded rock's ringing under the same load (measured, 3.5 ms to the
+    touch, ramp 2 ms: mean 0.024 J/m against 0.029); while it still rises, the grains compact."""
     folder = cut_folder(tmp_path, cache_dir, *LOOSE_CUT, "bottom_hole.ramp_time=0.003")
     s = read_fix_print(folder / "cutting_series.txt")
     before = s[s["time"] < s["time"][(s["fx"] != 0) | (s["fy"] != 0)].iloc[0]]  # up to the cutter's first touch

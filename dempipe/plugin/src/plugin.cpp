@@ -1,9 +1,10 @@
-/* dempipe's LAMMPS plugin: registers the dem bond styles and their state fix. */
+/* dempipe's LAMMPS plugin: registers the dem bond styles, their state fix and the surface-pressure fix. */
 #include "plugin_abi.h"
 
 #include "bond_dem_flatjoint.h"
 #include "bond_dem_parallel.h"
 #include "fix_dem_bond_state.h"
+#include "fix_dem_surface_pressure.h"
 
 using namespace LAMMPS_NS;
 
@@ -24,6 +25,11 @@ static Bond *make_flatjoint(LAMMPS *lmp)
 static Fix *make_state(LAMMPS *lmp, int narg, char **arg)
 {
   return new FixDemBondState(lmp, narg, arg);
+}
+
+static Fix *make_surface_pressure(LAMMPS *lmp, int narg, char **arg)
+{
+  return new FixDemSurfacePressure(lmp, narg, arg);
 }
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
@@ -49,5 +55,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   d.name = "dem/bond/state";
   d.info = "per-bond state of the dem/* bond styles";
   d.creator.fix = reinterpret_cast<dem_factory_fix *>(&make_state);
+  reg(&d, lmp);
+
+  d.name = "dem/surface/pressure";
+  d.info = "a fluid pressure along the exposed surface's normal, 2D (seed 5.2.5)";
+  d.creator.fix = reinterpret_cast<dem_factory_fix *>(&make_surface_pressure);
   reg(&d, lmp);
 }
