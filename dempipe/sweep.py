@@ -570,9 +570,10 @@ class Progress:
         self.runs_left = {p: 0 for p in range(len(sweep.points))}
         for t in sweep.tasks:
             self.runs_left[t.point] += 1
+        self.runs_of = dict(self.runs_left)
+        self.runs_ok = {p: 0 for p in self.runs_left}
         self.running: set = set()
-        self.failed_points: set = set()
-        self.done_points = 0
+        self.ended = {"done": 0, "partial": 0, "failed": 0}  # points, by the state point_table gives them
         self.measured: list = []  # wall times of runs this sweep ran (reused ones cost nothing)
         self.first_start: Optional[float] = None
 
@@ -582,26 +583,38 @@ class Progress:
         self._line()
 
     def finished(self, task: Task, row: dict) -> None:
-        self.runs_left[task.point] -= 1
-        if row["state"] != "done":
-            self.failed_points.add(task.point)
+        p = task.point
+        self.runs_left[p] -= 1
+        self.runs_ok[p] += row["state"] == "done"
         if not row.get("reused") and math.isfinite(row.get("wall_time_s") or math.nan):
             self.measured.append(row["wall_time_s"])
-        if self.runs_left[task.point] == 0:
-            self.running.discard(task.point)
-            self.done_points += 1
+        if self.runs_left[p] == 0:
+            self.running.discard(p)
+            ok, of = self.runs_ok[p], self.runs_of[p]
+            state = "done" if ok == of else ("failed" if ok == 0 else "partial")
+            self.ended[state] += 1
             if not self.tty:
-                point = self.sweep.points[task.point]
+                point = self.sweep.points[p]
                 how = "reused" if row.get("reused") else f"{row.get('wall_time_s', math.nan):.1f} s"
-                state = row["state"] + ("" if row["state"] == "done" else f": {row.get('reason', '')}")
-                self.echo(f"point {task.point + 1}/{len(self.sweep.points)} ({_label(point)}): {state} ({how}, "
+                if of > 1:  # replicates: how many of them finished, and the last run's outcome
+                    text = f"{state} ({ok} of {of} replicates done; the last: {row['state']}"
+                    text += f": {row.get('reason', '')}" if row["state"] != "done" else ""
+                    text += ")"
+                else:
+                    text = state + ("" if state == "done" else f": {row.get('reason', '')}")
+                self.echo(f"point {p + 1}/{len(self.sweep.points)} ({_label(point)}): {text} ({how}, "
                           f"{row['run']}); {self._counts()}")
         self._line()
 
+    @property
+    def points_ended(self) -> int:
+        return sum(self.ended.values())
+
     def _counts(self) -> str:
         n = len(self.sweep.points)
-        failed = len(self.failed_points)
-        text = f"{self.done_points - failed} done, {failed} failed, {len(self.running)} {self.started_word} of {n}"
+        e = self.ended
+        text = f"{e['done']} done, " + (f"{e['partial']} partial, " if e["partial"] else "")
+        text += f"{e['failed']} failed, {len(self.running)} {self.started_word} of {n}"
         left = sum(self.runs_left.values())
         if self.measured and left:
             # the measured throughput (runs ended per second since the first started): it holds
@@ -701,8 +714,8 @@ def run_sweep(ref: str, options: RunOptions = RunOptions(), executor: str = "loc
         ex.close()
         why = str(exc) if isinstance(exc, (_Stop, Interrupted)) else "interrupted by the user"
         runs.write_status(study_dir, "failed", reason=f"{why}; the same command again resumes it",
-                          wall_time_s=time.time() - t_study, points_done=progress.done_points)
-        raise Interrupted(f"sweep {study_dir}: {why} after {progress.done_points} of {len(sweep.points)} points; "
+                          wall_time_s=time.time() - t_study, points_done=progress.points_ended)
+        raise Interrupted(f"sweep {study_dir}: {why} after {progress.points_ended} of {len(sweep.points)} points; "
                           f"the same command again resumes it", run_dir=study_dir) from None
     except InputError:  # Parsl's workers could not start: no run began
         progress.close()

@@ -325,3 +325,20 @@ def test_a_parsl_sweep_stopped_by_sigterm_leaves_nothing_running_and_resumes_on_
     again = sweep.run_sweep(str(path), RunOptions(runs_dir=runs_dir, cache_dir=tmp_path / "cache"), jobs=2)
     assert 1 <= len(done) < 4 and sum("reusing" in m for m in again.messages) == len(done)
     same_table(pd.read_csv(folder / "sweep.csv"), pd.read_csv(ref.path / "sweep.csv"))
+
+
+def test_the_progress_line_counts_a_point_with_some_replicates_failed_as_partial():
+    """A point of 3 replicates, 2 done: 'partial (2 of 3 replicates done ...)', not 'failed' (the
+    sweep's point table says partial too)."""
+    from types import SimpleNamespace
+
+    fake = SimpleNamespace(name="x", points=[{"a": 1.0}, {"a": 2.0}],
+                           tasks=[SimpleNamespace(point=p) for p in (0, 0, 0, 1)])
+    lines = []
+    progress = sweep.Progress(fake, "running", lines.append, tty=False)
+    for task, state in zip(fake.tasks, ("done", "failed", "done", "done")):
+        progress.started(task)
+        progress.finished(task, {"state": state, "run": "r", "wall_time_s": 1.0, "reason": "no window"})
+    assert lines[0].startswith("point 1/2 (a = 1): partial (2 of 3 replicates done; the last: done)")
+    assert "; 0 done, 1 partial, 0 failed, 0 running of 2" in lines[0]
+    assert "1 done, 1 partial, 0 failed" in lines[1] and progress.points_ended == 2

@@ -1,0 +1,252 @@
+"""The seed's chapter 5 studies as dempipe runs them, beside what the seed reports (issue 18):
+
+    python benchmarks/seed_studies.py bhp-study SWEEP_FOLDER > benchmarks/bhp-study.md
+    python benchmarks/seed_studies.py cleaning-study SWEEP_FOLDER > benchmarks/cleaning-study.md
+    python benchmarks/seed_studies.py table-5-1 SWEEP_FOLDER [TABLE_5_1.csv] > benchmarks/table-5-1.md
+
+SWEEP_FOLDER: a finished `dempipe study sweep NAME ...` (its sweep.csv, runs.csv and study.toml).
+Every level's numbers stand on the replicates that found a steady window (runs.csv, state done):
+their mean and the Student t 95 % interval of their scatter, with their count. A ratio between two
+levels carries the interval of the two means' standard errors combined (first order), t on the
+pooled degrees of freedom. The cleaning study also draws the seed's Figures 5.5 and 5.6 from every
+replicate whose deck ran to its end (a cut with no steady window still has its series), beside
+the markdown: cleaning-study.png in the folder of the markdown's path given by --figure."""
+from __future__ import annotations
+
+import datetime
+import math
+import os
+import pathlib
+import platform
+import sys
+import tomllib
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from dempipe.analysis.regression import fit_response_surface
+from dempipe.io.fix_print import read_fix_print
+
+PSI = 6894.757  # Pa
+
+
+def header(study: str, folder: pathlib.Path, extra: str = "") -> list[str]:
+    spec = tomllib.loads((folder / "study.toml").read_text())
+    runs = pd.read_csv(folder / "runs.csv")
+    done = int((runs["state"] == "done").sum())
+    cmd = f"python benchmarks/seed_studies.py {study} {folder}{extra}"
+    return [f"Written by `{cmd}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
+            f"({platform.node() or 'vm'}, {os.cpu_count()} cores), from `dempipe study sweep {study}` "
+            f"(scenario `{spec.get('scenario')}`, set = {spec.get('set', [])}, {spec.get('replicates', 1)} "
+            f"replicates a point): {done} of {len(runs)} runs found a steady window; a run took "
+            f"{runs['wall_time_s'].mean():.0f} s on average ({runs['wall_time_s'].sum() / 3600:.2f} h of runs in all).", ""]
+
+
+def level(values) -> tuple[float, float, int]:
+    """(mean, 95 % half-width, n) of the finite values: Student t on their scatter (nan for n < 2)."""
+    v = np.asarray([x for x in values if x is not None and np.isfinite(x)], dtype=float)
+    n = len(v)
+    if n == 0:
+        return math.nan, math.nan, 0
+    if n < 2:
+        return float(v.mean()), math.nan, 1
+    return float(v.mean()), float(stats.t.ppf(0.975, n - 1) * v.std(ddof=1) / math.sqrt(n)), n
+
+
+def ratio(a: tuple, b: tuple) -> tuple[float, float]:
+    """a / b of two levels (mean, half-width, n) and its 95 % half-width (first order)."""
+    (ma, ha, na), (mb, hb, nb) = a, b
+    if na < 2 or nb < 2 or mb == 0:
+        return (ma / mb if mb else math.nan), math.nan
+    se_a, se_b = ha / stats.t.ppf(0.975, na - 1), hb / stats.t.ppf(0.975, nb - 1)
+    r = ma / mb
+    se = abs(r) * math.sqrt((se_a / ma) ** 2 + (se_b / mb) ** 2)
+    return r, float(stats.t.ppf(0.975, na + nb - 2) * se)
+
+
+def fmt(m: float, h: float, n: int, scale: float = 1.0, digits: int = 3) -> str:
+    if n == 0:
+        return "-"
+    text = f"{m * scale:.{digits}g}"
+    return f"{text} ± {h * scale:.2g} ({n})" if np.isfinite(h) else f"{text} ({n})"
+
+
+def done_runs(folder: pathlib.Path) -> pd.DataFrame:
+    runs = pd.read_csv(folder / "runs.csv")
+    return runs[runs["state"] == "done"]
+
+
+# ---- bhp-study (seed 5.2.5) -------------------------------------------------------------------
+
+def bhp_study(folder: pathlib.Path) -> str:
+    runs = pd.read_csv(folder / "runs.csv")
+    done = done_runs(folder)
+    lines = header("bhp-study", folder)
+    levels = sorted(runs["pressure_Pa"].unique())
+    stats_at = {p: {k: level(done[done["pressure_Pa"] == p][k]) for k in ("mrr_m2_per_s", "mean_doc_m", "mse_x_Pa")}
+                for p in levels}
+    base = stats_at[levels[0]]["mrr_m2_per_s"]
+    lines += ["| pressure (MPa) | runs done | MRR (10^-3 m^2/s) | MRR / MRR at 0 | DOC (mm) | MSE_x (MPa) |",
+              "|---|---|---|---|---|---|"]
+    for p in levels:
+        s = stats_at[p]
+        r, h = ratio(s["mrr_m2_per_s"], base)
+        rel = "1 (the reference)" if p == levels[0] else f"{r:.2f} ± {h:.2f}"
+        n_all = int((runs["pressure_Pa"] == p).sum())
+        lines.append(f"| {p / 1e6:g} | {s['mrr_m2_per_s'][2]} of {n_all} | {fmt(*s['mrr_m2_per_s'], 1e3)} | "
+                     f"{rel} | {fmt(*s['mean_doc_m'], 1e3)} | {fmt(*s['mse_x_Pa'], 1e-6)} |")
+    lines += ["", "Each cell: mean ± 95 % half-width (replicates that found a steady window).", ""]
+    r, h = ratio(stats_at[levels[-1]]["mrr_m2_per_s"], base)
+    lines += [f"**At {levels[-1] / 1e6:g} MPa the MRR is {100 * (1 - r):.0f} ± {100 * h:.0f} % below its value "
+              f"at {levels[0] / 1e6:g} MPa** (the seed: about 60 % less at 10 MPa).", ""]
+    data = done[["pressure_Pa", "mrr_m2_per_s"]].copy()
+    data["mrr"] = data["mrr_m2_per_s"] * 1e3
+    fits = []
+    for name, formula in (("log", "mrr ~ np.log(1 + pressure_Pa / 1e6)"), ("linear", "mrr ~ I(pressure_Pa / 1e6)")):
+        try:
+            fits.append((name, fit_response_surface(data, formula)))
+        except ValueError as exc:
+            lines.append(f"{name} fit: not fitted: {exc}")
+    if fits:
+        lines += ["Fitted on every replicate that found a window (MRR in 10^-3 m^2/s, p in MPa):", "",
+                  "| model | term | estimate (95 % CI) | R^2 | residual sd |", "|---|---|---|---|---|"]
+        for name, fit in fits:
+            for term in fit.coefficients.index:
+                c = fit.coefficients.loc[term]
+                lines.append(f"| {name} | `{term}` | {c['estimate']:.4g} ({c['ci_low']:.3g} to {c['ci_high']:.3g}) | "
+                             f"{fit.r_squared:.3f} | {fit.residual_std:.3g} |")
+        lines.append("")
+        top = levels[-1] / 1e6
+        for name, fit in fits:
+            a, b = fit.coefficients.iloc[0], fit.coefficients.iloc[1]
+            x = math.log(1 + top) if name == "log" else top
+            if b["ci_high"] < 0:
+                verdict = "falls with the pressure (its interval is below 0)"
+            elif b["ci_low"] > 0:
+                verdict = "rises with the pressure (its interval is above 0)"
+            else:
+                verdict = "is not resolved (its interval holds 0)"
+            lines.append(f"* {name}: the pressure term {verdict}; at {top:g} MPa the fit is "
+                         f"{100 * b['estimate'] * x / a['estimate']:+.0f} % (the term's interval: "
+                         f"{100 * b['ci_low'] * x / a['estimate']:+.0f} to {100 * b['ci_high'] * x / a['estimate']:+.0f} %) "
+                         f"from its intercept; R^2 {fit.r_squared:.3f}.")
+    return "\n".join(lines) + "\n"
+
+
+# ---- cleaning-study (seed 5.2.4, Figures 5.5 and 5.6) -----------------------------------------
+
+def series_of(folder: pathlib.Path, run: str):
+    path = folder / run
+    if not (path / "cutting_end.json").exists():  # the deck did not run to its end
+        return None
+    return read_fix_print(path / "cutting_series.txt")
+
+
+def cleaning_study(folder: pathlib.Path, figure: pathlib.Path) -> str:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = pd.read_csv(folder / "runs.csv")
+    done = done_runs(folder)
+    runs["k"] = runs["max_bonds"].astype(str)
+    done = done.assign(k=done["max_bonds"].astype(str))
+    order = [k for k in ("0", "1", "2", "3", "any") if k in set(runs["k"])]
+    lines = header("cleaning-study", folder, f" --figure {figure}")
+    fig, (ax_v, ax_y) = plt.subplots(1, 2, figsize=(10, 4))
+    ends = {}
+    for k in order:
+        curves = [s for s in (series_of(folder, r) for r in runs[runs["k"] == k]["run"]) if s is not None]
+        if not curves:
+            continue
+        t_end = min(s["time"].iloc[-1] for s in curves)
+        t = np.linspace(0.0, t_end, 200)
+        area = np.array([np.interp(t, s["time"], s["removed_area"]) for s in curves]) * 1e6
+        tip = np.array([np.interp(t, s["time"], s["y"]) for s in curves]) * 1e3
+        for ax, y in ((ax_v, area), (ax_y, tip)):
+            m = y.mean(axis=0)
+            h = stats.t.ppf(0.975, len(y) - 1) * y.std(axis=0, ddof=1) / math.sqrt(len(y)) if len(y) > 1 else 0 * m
+            line, = ax.plot(t * 1e3, m, label=f"k = {k} ({len(y)})")
+            ax.fill_between(t * 1e3, m - h, m + h, color=line.get_color(), alpha=0.2)
+        ends[k] = (level(area[:, -1]), t_end)
+    ax_v.set(xlabel="time (ms)", ylabel="rock area removed (mm^2)", title="volume cleaned (seed Fig. 5.5)")
+    ax_y.set(xlabel="time (ms)", ylabel="cutting edge y (mm)", title="the tip's position (seed Fig. 5.6)")
+    for ax in (ax_v, ax_y):
+        ax.legend(fontsize=8)
+    fig.suptitle("cleaning-study: replicates' mean and 95 % band")
+    fig.tight_layout()
+    figure.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(figure, dpi=110)
+    lines += [f"Figures 5.5 and 5.6 as dempipe draws them: `benchmarks/{figure.name}` (written with this file).", "",
+              "| k (max bonds) | curves (runs that ran to the end) | area removed by the end of the shortest (mm^2) | "
+              "steady windows | DOC (mm) | MSE_x (MPa) | removed area in the window (mm^2) |",
+              "|---|---|---|---|---|---|---|"]
+    for k in order:
+        sel = done[done["k"] == k]
+        doc, mse, win = (level(sel[c]) for c in ("mean_doc_m", "mse_x_Pa", "removed_area_m2"))
+        (end, t_end) = ends.get(k, ((math.nan, math.nan, 0), math.nan))
+        lines.append(f"| {k} | {end[2]} | {fmt(*end)} at {t_end * 1e3:.1f} ms | {doc[2]} of "
+                     f"{int((runs['k'] == k).sum())} | {fmt(*doc, 1e3)} | {fmt(*mse, 1e-6)} | {fmt(*win, 1e6)} |")
+    lines += ["", "Each cell: mean ± 95 % half-width (count)."]
+    return "\n".join(lines) + "\n"
+
+
+# ---- table-5-1 (seed 5.3.1) -------------------------------------------------------------------
+
+def table_5_1(folder: pathlib.Path, reference: pathlib.Path) -> str:
+    runs = pd.read_csv(folder / "runs.csv")
+    done = done_runs(folder)
+    seed = pd.read_csv(reference)
+    lines = header("table-5-1", folder, f" {reference}")
+    lines += ["| cutter friction | rock | runs done | removed in the window (mm^2) | removed by the end (mm^2) | "
+              "MSE_x (MPa) | MSE_total (MPa) | seed: volume removed (mm^2) | seed: MSE_x | seed: MSE_total |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    cells = {}
+    for _, s in seed.iterrows():
+        bonded = s["particles"] == "cemented"
+        sel = done[(np.isclose(done["cutter_friction"], s["cutter_friction"])) & (done["bonded"] == bonded)]
+        n_all = int(((np.isclose(runs["cutter_friction"], s["cutter_friction"])) & (runs["bonded"] == bonded)).sum())
+        c = {k: level(sel[k]) for k in ("removed_area_m2", "removed_area_total_m2", "mse_x_Pa", "mse_total_Pa")}
+        cells[(s["cutter_friction"], bonded)] = (c, s)
+        lines.append(f"| {s['cutter_friction']:g} | {s['particles']} | {c['mse_x_Pa'][2]} of {n_all} | "
+                     f"{fmt(*c['removed_area_m2'], 1e6)} | {fmt(*c['removed_area_total_m2'], 1e6)} | "
+                     f"{fmt(*c['mse_x_Pa'], 1e-6)} | {fmt(*c['mse_total_Pa'], 1e-6)} | "
+                     f"{s['volume_removed_m3_per_m'] * 1e6:.0f} | {s['mse_x_Pa'] / 1e6:.2f} | {s['mse_total_Pa'] / 1e6:.2f} |")
+    lines += ["", f"Each cell: mean ± 95 % half-width (count). The seed's pressure: "
+              f"{seed['confining_pressure_psi'].iloc[0]:g} psi = {seed['confining_pressure_psi'].iloc[0] * PSI / 1e6:.2f} MPa; "
+              "its rock and cut length are not the demo's, so its columns compare by ratio:", "",
+              "| ratio | dempipe (95 % CI) | seed |", "|---|---|---|"]
+    for f in sorted({k[0] for k in cells}, reverse=True):
+        if (f, True) in cells and (f, False) in cells:
+            (cl, sl), (cb, sb) = cells[(f, False)], cells[(f, True)]
+            for key, ref in (("mse_x_Pa", "mse_x_Pa"), ("removed_area_m2", "volume_removed_m3_per_m")):
+                r, h = ratio(cl[key], cb[key])
+                lines.append(f"| loose / cemented, {key}, friction {f:g} | {r:.2f} ± {h:.2f} | {sl[ref] / sb[ref]:.2f} |")
+    for bonded in (True, False):
+        if (0.1, bonded) in cells and (0.5, bonded) in cells:
+            (c1, s1), (c5, s5) = cells[(0.1, bonded)], cells[(0.5, bonded)]
+            r, h = ratio(c1["removed_area_m2"], c5["removed_area_m2"])
+            lines.append(f"| friction 0.1 / 0.5, removed_area_m2, {'cemented' if bonded else 'loose'} | {r:.2f} ± {h:.2f} | "
+                         f"{s1['volume_removed_m3_per_m'] / s5['volume_removed_m3_per_m']:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    if len(sys.argv) < 3:
+        sys.exit(__doc__)
+    study, folder = sys.argv[1], pathlib.Path(sys.argv[2])
+    here = pathlib.Path(__file__).resolve().parent
+    if study == "bhp-study":
+        out = bhp_study(folder)
+    elif study == "cleaning-study":
+        args = sys.argv[3:]
+        figure = pathlib.Path(args[args.index("--figure") + 1]) if "--figure" in args else here / "cleaning-study.png"
+        out = cleaning_study(folder, figure)
+    elif study == "table-5-1":
+        ref = pathlib.Path(sys.argv[3]) if len(sys.argv) > 3 else here.parents[1] / "shared" / "reference" / "table_5_1_loose_sand.csv"
+        out = table_5_1(folder, ref)
+    else:
+        sys.exit(f"unknown study {study!r}; allowed: bhp-study, cleaning-study, table-5-1")
+    sys.stdout.write(out)

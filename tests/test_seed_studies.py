@@ -1,0 +1,76 @@
+"""The seed's chapter 5 studies built in (issue 18 item 8): each runs end to end through
+`dempipe study sweep` at a tiny grade (the tests' 25 mm x 6 mm cut of the test rock, the first and
+last level of each factor, one replicate), and benchmarks/seed_studies.py renders its report from
+the sweep's folder. What they measure at the demo's grade: benchmarks/<study>.md and
+docs/studies/chapter-5.md."""
+
+import importlib.util
+import tomllib
+from pathlib import Path
+
+import pytest
+import tomli_w
+
+from dempipe import sweep
+from dempipe.scenes import RunOptions
+from tests.scenes.test_cutting import SMALL_CUT
+
+ROOT = Path(__file__).parent.parent
+STUDIES = ["bhp-study", "cleaning-study", "table-5-1"]
+# the tiny cut enters from the side at 1 mm: the rock then lies ahead of the cutter's entry long
+# enough for table-5-1's 3 ms pressure ramp to end before the study region (6 mm at 1 m/s)
+TINY = SMALL_CUT + ["cutter.start_depth=1e-3"]
+
+
+def report_module():
+    spec = importlib.util.spec_from_file_location("seed_studies", ROOT / "benchmarks" / "seed_studies.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def tiny(name: str, folder: Path) -> Path:
+    """The built-in study at the tiny grade: its scenario and design, the tests' cut."""
+    data = tomllib.loads(sweep.builtin_studies()[name].read_text())
+    data["set"] = data.get("set", []) + TINY  # the tiny grade's values win
+    data["replicates"] = 1
+    for f in data["factors"].values():
+        f["levels"] = [f["levels"][0], f["levels"][-1]]
+    path = folder / f"{name}.toml"
+    path.write_text(tomli_w.dumps(data))
+    return path
+
+
+@pytest.mark.engine
+@pytest.mark.parametrize("name", STUDIES)
+def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, name):
+    res = sweep.run_sweep(str(tiny(name, tmp_path)), RunOptions(runs_dir=tmp_path / "runs", cache_dir=cache_dir), jobs=2)
+    table = res.table
+    spec = tomllib.loads(sweep.builtin_studies()[name].read_text())
+    assert len(table) == 2 ** len(spec["factors"])
+    # every point ran its deck: a failure here may only be the tiny cut's missing steady window
+    for reason in table["reason"].fillna(""):
+        assert reason == "" or "no drilling metrics" in reason or "not steady" in reason, reason
+    assert (res.path / "report.html").exists() and (res.path / "runs.csv").exists()
+    module = report_module()
+    if name == "bhp-study":
+        text = module.bhp_study(res.path)
+    elif name == "cleaning-study":
+        text = module.cleaning_study(res.path, tmp_path / "fig" / "cleaning-study.png")
+        assert (tmp_path / "fig" / "cleaning-study.png").stat().st_size > 0
+    else:
+        text = module.table_5_1(res.path, ROOT.parent / "shared" / "reference" / "table_5_1_loose_sand.csv")
+    assert text.startswith("Written by `python benchmarks/seed_studies.py") and "| " in text
+
+
+@pytest.mark.engine  # resolves decks of a plugin rock (the demo's medium)
+def test_the_built_in_studies_are_the_seed_s_levels():
+    bhp = sweep.load("bhp-study")
+    assert [p["pressure_Pa"] for p in bhp.points] == [0.0, 1e6, 2.5e6, 5e6, 7.5e6, 1e7]  # 0-10 MPa, 5.2.5
+    cleaning = sweep.load("cleaning-study")
+    assert [p["max_bonds"] for p in cleaning.points] == [0, 1, 2, 3, "any"]  # Figs 5.5, 5.6
+    t51 = sweep.load("table-5-1")
+    assert {(p["cutter_friction"], p["bonded"]) for p in t51.points} == {(0.5, True), (0.5, False), (0.1, True),
+                                                                         (0.1, False)}
+    # 3000 psi, Table 5-1's pressure, on every run
+    assert all("bottom_hole.pressure=2.0684e7" in t.overrides for t in t51.tasks)
