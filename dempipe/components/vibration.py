@@ -70,27 +70,18 @@ class WobVibration(Strict):
         return vy0 - impulse / mass
 
 
-class ShakingTable(Strict):
-    """The shaking table of seed 5.2.6 (templates/_shaking.j2): vertical motion of the container,
-    amplitude and frequency as fields (Babatunde's tests: 45-65 Hz)."""
+class Table(Strict):
+    """What every shaking table shares (seed 5.2.6): vertical motion, amplitude and frequency as
+    fields (Babatunde's tests: 45-65 Hz), and the two pins over the rock's top corners."""
 
     amplitude: float = Field(5e-6, gt=0, le=0.01, description="amplitude of the table's vertical motion, m")
     frequency: float = Field(50.0, gt=0, le=1e7, description="frequency of the table's motion, Hz (Babatunde: 45-65 Hz)")
-    periods: float = Field(10.0, ge=1, le=1e4, description="how long the table shakes, periods (at least one)")
-    samples_per_period: int = Field(40, ge=8, le=10_000, description="series samples per period of the motion")
     pin_width: float = Field(1e-3, gt=0, le=1, description="width of each pin over a top corner of the rock, m")
     pin_height: float = Field(5e-4, gt=0, le=1, description="height of each pin, m")
-    wall_stiffness_factor: float = Field(1.1, gt=0, le=1000, description="table and pin kn / rock kn, - (the "
-                                         "cutting container's, seed 4.2.2)")
-    dt_safety: float = Field(0.15, gt=0, le=1, description="time step / sqrt(m_min / k_max), -")
 
     @property
     def omega(self) -> float:
         return 2 * math.pi * self.frequency
-
-    @property
-    def duration(self) -> float:
-        return self.periods / self.frequency
 
     def check(self, dt: float, rock_width: float, rock_height: float) -> None:
         """ValueError naming the field and the limit: a period under MIN_STEPS_PER_PERIOD time
@@ -107,6 +98,53 @@ class ShakingTable(Strict):
             raise ValueError(f"shaking.pin_height = {self.pin_height:g} m: taller than the rock ({rock_height:g} m); "
                              f"allowed: < {rock_height:g} m")
 
+    def context(self, group: str, kn: float, restitution: float) -> dict:
+        """What _shaking.j2 takes: the table's motion and pins, the group it shakes, the walls' contact."""
+        return {"amplitude": self.amplitude, "frequency": self.frequency, "omega": self.omega,
+                "pin_width": self.pin_width, "pin_height": self.pin_height, "group": group,
+                "kn": kn, "restitution": restitution}
+
+
+class ShakingTable(Table):
+    """The shaking table of seed 5.2.6 alone, no cutter (the `shaking` scene, templates/_shaking.j2)."""
+
+    periods: float = Field(10.0, ge=1, le=1e4, description="how long the table shakes, periods (at least one)")
+    samples_per_period: int = Field(40, ge=8, le=10_000, description="series samples per period of the motion")
+    wall_stiffness_factor: float = Field(1.1, gt=0, le=1000, description="table and pin kn / rock kn, - (the "
+                                         "cutting container's, seed 4.2.2)")
+    dt_safety: float = Field(0.15, gt=0, le=1, description="time step / sqrt(m_min / k_max), -")
+
+    @property
+    def duration(self) -> float:
+        return self.periods / self.frequency
+
     def table_y(self, time) -> np.ndarray:
         """The table's displacement at `time` (s since the shaking began), m."""
         return self.amplitude * np.sin(self.omega * np.asarray(time, dtype=float))
+
+
+class CutTable(Table):
+    """The shaking table under the cut (seed 5.2.6, 5.3.2: Babatunde's tests on a shaking table,
+    the rock vibrated so that the contact with the cutter vibrates under a constant WOB). Off at
+    amplitude 0; the container's walls and kn are the cut's (templates/_shaking.j2)."""
+
+    amplitude: float = Field(0.0, ge=0, le=0.01, description="amplitude of the table's vertical motion, m "
+                             "(0: no table; the rock rests on the container's bottom wall)")
+
+    @property
+    def enabled(self) -> bool:
+        return self.amplitude > 0
+
+    def check_cut(self, dt: float, duration: float, rock_width: float, rock_height: float, depth: float) -> None:
+        """Besides Table.check: a period longer than the cut shakes nothing, and an amplitude of
+        the depth the cutter is set to (or more) lifts the rock off the cutter every period."""
+        if not self.enabled:
+            return
+        self.check(dt, rock_width, rock_height)
+        period = 1.0 / self.frequency
+        if period > duration:
+            raise ValueError(f"shaking.frequency = {self.frequency:g} Hz: its period {period:.4g} s is longer than "
+                             f"the cut ({duration:.4g} s); allowed: >= {1.0 / duration:.4g} Hz")
+        if self.amplitude >= depth:
+            raise ValueError(f"shaking.amplitude = {self.amplitude:g} m: not smaller than the gap the cutter "
+                             f"starts in ({depth:.4g} m into the rock); allowed: < {depth:.4g} m")

@@ -19,7 +19,7 @@ from ..components.container import Container, DampingLayer
 from ..components.cutter import Cutter
 from ..components.surface_pressure import SurfacePressure
 from ..components.timestep import bonded_rock_timestep
-from ..components.vibration import WobVibration
+from ..components.vibration import CutTable, WobVibration
 from ..components.window import Window
 from ..errors import InputError, SimulationError
 from ..render import render
@@ -89,6 +89,7 @@ class CuttingScenario(SpecimenScenario):
     cleaning: Cleaning = Cleaning()
     bottom_hole: SurfacePressure = SurfacePressure()
     wob_vibration: WobVibration = WobVibration()
+    shaking: CutTable = CutTable()
     study: Study = Study()
     output: Output = Output()
     window: Window = Window()
@@ -114,6 +115,12 @@ class CuttingScenario(SpecimenScenario):
             )
         if end - self.output.stop_before_wall <= x0:
             raise ValueError("output.stop_before_wall: the cut would end before it starts")
+        if self.shaking.enabled and self.damping_layer.enabled:
+            raise ValueError(f"shaking.amplitude = {self.shaking.amplitude:g} m: a shaking table has no absorbing layer "
+                             f"(seed 5.2.6: it would damp the motion the table applies); set damping_layer.enabled = false")
+        if self.shaking.enabled and self.window.enabled:
+            raise ValueError(f"shaking.amplitude = {self.shaking.amplitude:g} m with window.enabled: not supported yet "
+                             f"(the table is the first tiles' bottom layer); allowed with the window: 0")
         if self.wob_vibration.enabled and self.cutter.control != "force":
             raise ValueError(f"wob_vibration.amplitude = {self.wob_vibration.amplitude:g} N/m: the WOB oscillates "
                              f"in force mode only (cutter.control = \"force\"); allowed here: 0")
@@ -150,6 +157,18 @@ class CuttingScenario(SpecimenScenario):
                              f"wider tiles or a smaller window.ahead")
         if win.cut_length <= self.rock.width:
             raise ValueError(f"window.cut_length = {win.cut_length} m: not longer than one tile ({self.rock.width} m)")
+
+
+def series_columns(sc) -> list[tuple[str, str]]:
+    """cutting_series.txt's columns: (the deck's variable, the column's title); the bottom-hole
+    pressure's load and wetted length, and the shaking table's position, where the scene has them."""
+    cols = [("t", "time"), ("tip_x", "x"), ("tip_y", "y"), ("vx", "vx"), ("vy", "vy"), ("fx", "fx"), ("fy", "fy"),
+            ("removed_area", "removed_area"), ("bonds_lost", "bonds_lost"), ("ke", "ke")]
+    if sc.bottom_hole.pressure > 0:
+        cols += [("bhp_load_x", "pressure_load_x"), ("bhp_load_y", "pressure_load_y"), ("bhp_wetted", "wetted_length")]
+    if sc.shaking.enabled:
+        cols += [("table_dy", "table_y")]
+    return cols
 
 
 def cut_end(sc) -> float:
@@ -208,8 +227,12 @@ class CuttingScene(OnSpecimen):
         steps = int(math.ceil((x_stop - x0 - ramp_distance) / cut.vx / step.dt))
         series_every = max(1, round(out.series_interval / step.dt))
         vib = sc.wob_vibration
+        duration = (steps + sum(n for _, n in ramp)) * step.dt
+        # the depth the cutter is set at: the table's amplitude must stay below it
+        set_depth = cut.depth if cut.control == "depth" else (cut.start_depth or rock.min_diameter)
         try:
-            vib.check(step.dt, (steps + sum(n for _, n in ramp)) * step.dt)
+            vib.check(step.dt, duration)
+            sc.shaking.check_cut(step.dt, duration, rock.width, rock.height, set_depth)
         except ValueError as exc:
             raise InputError(str(exc)) from None
         bhp = sc.bottom_hole
@@ -248,7 +271,12 @@ class CuttingScene(OnSpecimen):
                           "phase_rad": math.radians(vib.phase_deg)},
             "container": {"kn": kw, "restitution": material.contact.restitution,
                           "local_damping": sc.container.local_damping, "x_lo": 0.0, "x_hi": rock_end,
-                          "window": window["enabled"]},
+                          "window": window["enabled"],
+                          # a shaking table's side walls stand where the disks end (_shaking.j2)
+                          "side_walls": not window["enabled"] and not sc.shaking.enabled},
+            "shaking": {"enabled": sc.shaking.enabled,
+                        **sc.shaking.context("rock", kw, material.contact.restitution)},
+            "series_columns": series_columns(sc),
             "layer": {"enabled": layer.enabled, "thickness": layer.thickness,
                       "density": rho * layer.density_factor, "damping": layer.damping, "factor": layer.density_factor,
                       "x_lo": layer.thickness, "x_hi": rock_end - layer.thickness},
