@@ -156,7 +156,7 @@ def cleaning_study(folder: pathlib.Path, figure: pathlib.Path) -> str:
     order = [k for k in ("0", "1", "2", "3", "any") if k in set(runs["k"])]
     lines = header("cleaning-study", folder, f" --figure {figure}")
     fig, (ax_v, ax_y) = plt.subplots(1, 2, figsize=(10, 4))
-    ends = {}
+    ends, tips = {}, {}
     for k in order:
         curves = [s for s in (series_of(folder, r) for r in runs[runs["k"] == k]["run"]) if s is not None]
         if not curves:
@@ -171,6 +171,7 @@ def cleaning_study(folder: pathlib.Path, figure: pathlib.Path) -> str:
             line, = ax.plot(t * 1e3, m, label=f"k = {k} ({len(y)})")
             ax.fill_between(t * 1e3, m - h, m + h, color=line.get_color(), alpha=0.2)
         ends[k] = (level(area[:, -1]), t_end)
+        tips[k] = level(tip[:, -1])
     ax_v.set(xlabel="time (ms)", ylabel="rock area removed (mm^2)", title="volume cleaned (seed Fig. 5.5)")
     ax_y.set(xlabel="time (ms)", ylabel="cutting edge y (mm)", title="the tip's position (seed Fig. 5.6)")
     for ax in (ax_v, ax_y):
@@ -189,8 +190,31 @@ def cleaning_study(folder: pathlib.Path, figure: pathlib.Path) -> str:
         (end, t_end) = ends.get(k, ((math.nan, math.nan, 0), math.nan))
         lines.append(f"| {k} | {end[2]} | {fmt(*end)} at {t_end * 1e3:.1f} ms | {doc[2]} of "
                      f"{int((runs['k'] == k).sum())} | {fmt(*doc, 1e3)} | {fmt(*mse, 1e-6)} | {fmt(*win, 1e6)} |")
-    lines += ["", "Each cell: mean ± 95 % half-width (count)."]
+    lines += ["", "Each cell: mean ± 95 % half-width (count).", "",
+              "The seed's findings, level against level (the difference of the means against their combined "
+              "95 % half-widths, sqrt(h1^2 + h2^2)):", "",
+              "| levels | area removed: difference (mm^2) | | the edge's final height: difference (mm) | |",
+              "|---|---|---|---|---|"]
+    for a, b in zip(order, order[1:]):
+        if a in ends and b in ends:
+            da, ha = difference(ends[b][0], ends[a][0])
+            dt, ht = difference(tips[b], tips[a])
+            lines.append(f"| {a} -> {b} | {da:+.3g} ± {ha:.2g} | {resolved(da, ha)} | {dt:+.3g} ± {ht:.2g} | "
+                         f"{resolved(dt, ht)} |")
+    lines += ["", "The seed: the more restrictive the cleaning (smaller k), the less volume removed and the less "
+              "penetration (a higher edge), with k = 2 and any overlapping at its particle size."]
     return "\n".join(lines) + "\n"
+
+
+def difference(a: tuple, b: tuple) -> tuple[float, float]:
+    """a - b of two levels (mean, half-width, n) and the combined half-width."""
+    return a[0] - b[0], math.hypot(a[1], b[1])
+
+
+def resolved(d: float, h: float) -> str:
+    if not np.isfinite(h):
+        return "-"
+    return ("more" if d > 0 else "less") + " (resolved)" if abs(d) > h else "within the intervals"
 
 
 # ---- table-5-1 (seed 5.3.1) -------------------------------------------------------------------
