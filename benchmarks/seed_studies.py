@@ -3,6 +3,7 @@
     python benchmarks/seed_studies.py bhp-study SWEEP_FOLDER > benchmarks/bhp-study.md
     python benchmarks/seed_studies.py cleaning-study SWEEP_FOLDER > benchmarks/cleaning-study.md
     python benchmarks/seed_studies.py table-5-1 SWEEP_FOLDER [TABLE_5_1.csv] > benchmarks/table-5-1.md
+    python benchmarks/seed_studies.py maurer-study SWEEP_FOLDER > benchmarks/maurer-study.md
 
 SWEEP_FOLDER: a finished `dempipe study sweep NAME ...` (its sweep.csv, runs.csv and study.toml).
 Every level's numbers stand on the replicates that found a steady window (runs.csv, state done):
@@ -242,18 +243,83 @@ def table_5_1(folder: pathlib.Path, reference: pathlib.Path) -> str:
               f"{seed['confining_pressure_psi'].iloc[0]:g} psi = {seed['confining_pressure_psi'].iloc[0] * PSI / 1e6:.2f} MPa; "
               "its rock and cut length are not the demo's, so its columns compare by ratio:", "",
               "| ratio | dempipe (95 % CI) | seed |", "|---|---|---|"]
+    def show(r, h):
+        return f"{r:.2f} ± {h:.2f}" if np.isfinite(h) else f"{r:.2f} (a single replicate: no interval)"
+
+    keys = (("mse_x_Pa", "mse_x_Pa"), ("removed_area_m2", "volume_removed_m3_per_m"),
+            ("removed_area_total_m2", "volume_removed_m3_per_m"))
     for f in sorted({k[0] for k in cells}, reverse=True):
         if (f, True) in cells and (f, False) in cells:
             (cl, sl), (cb, sb) = cells[(f, False)], cells[(f, True)]
-            for key, ref in (("mse_x_Pa", "mse_x_Pa"), ("removed_area_m2", "volume_removed_m3_per_m")):
-                r, h = ratio(cl[key], cb[key])
-                lines.append(f"| loose / cemented, {key}, friction {f:g} | {r:.2f} ± {h:.2f} | {sl[ref] / sb[ref]:.2f} |")
+            for key, ref in keys:
+                lines.append(f"| loose / cemented, {key}, friction {f:g} | {show(*ratio(cl[key], cb[key]))} | "
+                             f"{sl[ref] / sb[ref]:.2f} |")
     for bonded in (True, False):
         if (0.1, bonded) in cells and (0.5, bonded) in cells:
             (c1, s1), (c5, s5) = cells[(0.1, bonded)], cells[(0.5, bonded)]
-            r, h = ratio(c1["removed_area_m2"], c5["removed_area_m2"])
-            lines.append(f"| friction 0.1 / 0.5, removed_area_m2, {'cemented' if bonded else 'loose'} | {r:.2f} ± {h:.2f} | "
-                         f"{s1['volume_removed_m3_per_m'] / s5['volume_removed_m3_per_m']:.2f} |")
+            for key, ref in keys[1:]:
+                lines.append(f"| friction 0.1 / 0.5, {key}, {'cemented' if bonded else 'loose'} | "
+                             f"{show(*ratio(c1[key], c5[key]))} | {s1[ref] / s5[ref]:.2f} |")
+    failed = runs[runs["state"] != "done"]
+    if len(failed):
+        lines += ["", "The runs that found no steady window, and why:", ""]
+        for (f, bonded), group in failed.groupby(["cutter_friction", "bonded"]):
+            why = group["reason"].astype(str).map(lambda r: "buried (the edge deeper than the face is high)"
+                                                  if "buried" in r else "no steady window" if "no drilling metrics" in r
+                                                  else " ".join(r.split())[:120])
+            counts = ", ".join(f"{n} {w}" for w, n in why.value_counts().items())
+            lines.append(f"* friction {f:g}, {'cemented' if bonded else 'loose sand'}: {counts}")
+    return "\n".join(lines) + "\n"
+
+
+# ---- maurer-study (seed 6.5; Maurer 1966) ------------------------------------------------------
+
+def maurer_study(folder: pathlib.Path) -> str:
+    import warnings
+
+    from dempipe.analysis.maurer import maurer_fit
+    from dempipe.components.material import load_material
+
+    runs = pd.read_csv(folder / "runs.csv")
+    done = done_runs(folder)
+    ucs = {m: load_material(m).targets.ucs for m in runs["material"].unique()}
+    lines = header("maurer-study", folder)
+    lines += ["| rock | UCS target (MPa) | WOB (kN/m) | WOB / UCS (mm) | runs done | ROP (m/h) | DOC (mm) |",
+              "|---|---|---|---|---|---|---|"]
+    for (m, w), _ in runs.groupby(["material", "wob_N_per_m"], sort=False):
+        sel = done[(done["material"] == m) & (done["wob_N_per_m"] == w)]
+        n_all = int(((runs["material"] == m) & (runs["wob_N_per_m"] == w)).sum())
+        rop, doc = level(sel["rop_m_per_h"]), level(sel["mean_doc_m"])
+        lines.append(f"| {m} | {ucs[m] / 1e6:.3g} | {w / 1e3:.4g} | {w / ucs[m] * 1e3:.3g} | {rop[2]} of {n_all} | "
+                     f"{fmt(*rop)} | {fmt(*doc, 1e3)} |")
+    lines += ["", "Each cell: mean ± 95 % half-width (count).", ""]
+    data = done[done["rop_m_per_s"] > 0]
+    fits = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # an exponent a rock alone cannot identify: said below
+        try:
+            fits.append(("all rocks: a and b", maurer_fit(data["rop_m_per_s"], data["wob_N_per_m"],
+                                                           data["material"].map(ucs))))
+        except ValueError as exc:
+            lines.append(f"all rocks: not fitted: {exc}")
+        for m in ucs:
+            sel = data[data["material"] == m]
+            try:
+                fits.append((f"{m} alone: a", maurer_fit(sel["rop_m_per_s"], sel["wob_N_per_m"], ucs[m])))
+            except ValueError as exc:
+                lines.append(f"{m}: not fitted: {exc}")
+    lines += ["ln ROP = ln k + a ln WOB - b ln UCS, least squares on every replicate that found a window "
+              "(`dempipe.analysis.maurer.maurer_fit`); Maurer: a = b = 2.", "",
+              "| fit | runs | a (95 % CI) | b (95 % CI) | R^2 |", "|---|---|---|---|---|"]
+    for name, f in fits:
+        b = f"{f.b:.3g} ({f.b_ci[0]:.3g} to {f.b_ci[1]:.3g})" if np.isfinite(f.b) else "- (one UCS)"
+        lines.append(f"| {name} | {f.n_points} | {f.a:.3g} ({f.a_ci[0]:.3g} to {f.a_ci[1]:.3g}) | {b} | "
+                     f"{f.r_squared:.3f} |")
+    lines.append("")
+    for name, f in fits[:1]:
+        for label, value, ci in (("a (WOB)", f.a, f.a_ci), ("b (UCS)", f.b, f.b_ci)):
+            held = "holds 2" if ci[0] <= 2 <= ci[1] else f"excludes 2 ({'below' if ci[1] < 2 else 'above'})"
+            lines.append(f"* {label}: {value:.3g}, its interval {held}.")
     return "\n".join(lines) + "\n"
 
 
@@ -268,9 +334,11 @@ if __name__ == "__main__":
         args = sys.argv[3:]
         figure = pathlib.Path(args[args.index("--figure") + 1]) if "--figure" in args else here / "cleaning-study.png"
         out = cleaning_study(folder, figure)
+    elif study == "maurer-study":
+        out = maurer_study(folder)
     elif study == "table-5-1":
         ref = pathlib.Path(sys.argv[3]) if len(sys.argv) > 3 else here.parents[1] / "shared" / "reference" / "table_5_1_loose_sand.csv"
         out = table_5_1(folder, ref)
     else:
-        sys.exit(f"unknown study {study!r}; allowed: bhp-study, cleaning-study, table-5-1")
+        sys.exit(f"unknown study {study!r}; allowed: bhp-study, cleaning-study, table-5-1, maurer-study")
     sys.stdout.write(out)

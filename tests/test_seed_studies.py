@@ -1,6 +1,6 @@
-"""The seed's chapter 5 studies built in (issue 18 item 8): each runs end to end through
-`dempipe study sweep` at a tiny grade (the tests' 25 mm x 6 mm cut of the test rock, the first and
-last level of each factor, one replicate), and benchmarks/seed_studies.py renders its report from
+"""The seed's chapter 5 and 6 studies built in (issue 18 item 8): each runs end to end through
+`dempipe study sweep` at a tiny grade (the tests' 25 mm x 6 mm cut, the design's first and last
+points, one replicate), and benchmarks/seed_studies.py renders its report from
 the sweep's folder. What they measure at the demo's grade: benchmarks/<study>.md and
 docs/studies/chapter-5.md."""
 
@@ -16,7 +16,7 @@ from dempipe.scenes import RunOptions
 from tests.scenes.test_cutting import SMALL_CUT
 
 ROOT = Path(__file__).parent.parent
-STUDIES = ["bhp-study", "cleaning-study", "table-5-1"]
+STUDIES = ["bhp-study", "cleaning-study", "table-5-1", "maurer-study"]
 # the tiny cut enters from the side at 1 mm: the rock then lies ahead of the cutter's entry long
 # enough for table-5-1's 3 ms pressure ramp to end before the study region (6 mm at 1 m/s)
 TINY = SMALL_CUT + ["cutter.start_depth=1e-3"]
@@ -30,12 +30,15 @@ def report_module():
 
 
 def tiny(name: str, folder: Path) -> Path:
-    """The built-in study at the tiny grade: its scenario and design, the tests' cut."""
+    """The built-in study at the tiny grade: its scenario and its design's first and last points
+    (a list design), the tests' cut, one replicate."""
     data = tomllib.loads(sweep.builtin_studies()[name].read_text())
+    points = sweep.load(name).points
     data["set"] = data.get("set", []) + TINY  # the tiny grade's values win
     data["replicates"] = 1
+    data["design"] = {"kind": "list", "points": [points[0], points[-1]]}
     for f in data["factors"].values():
-        f["levels"] = [f["levels"][0], f["levels"][-1]]
+        f.pop("levels", None)
     path = folder / f"{name}.toml"
     path.write_text(tomli_w.dumps(data))
     return path
@@ -46,8 +49,7 @@ def tiny(name: str, folder: Path) -> Path:
 def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, name):
     res = sweep.run_sweep(str(tiny(name, tmp_path)), RunOptions(runs_dir=tmp_path / "runs", cache_dir=cache_dir), jobs=2)
     table = res.table
-    spec = tomllib.loads(sweep.builtin_studies()[name].read_text())
-    assert len(table) == 2 ** len(spec["factors"])
+    assert len(table) == 2
     # every point ran its deck: a failure here may only be the tiny cut's missing steady window
     for reason in table["reason"].fillna(""):
         assert reason == "" or "no drilling metrics" in reason or "not steady" in reason, reason
@@ -58,6 +60,8 @@ def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, na
     elif name == "cleaning-study":
         text = module.cleaning_study(res.path, tmp_path / "fig" / "cleaning-study.png")
         assert (tmp_path / "fig" / "cleaning-study.png").stat().st_size > 0
+    elif name == "maurer-study":
+        text = module.maurer_study(res.path)
     else:
         text = module.table_5_1(res.path, ROOT.parent / "shared" / "reference" / "table_5_1_loose_sand.csv")
     assert text.startswith("Written by `python benchmarks/seed_studies.py") and "| " in text
@@ -74,3 +78,12 @@ def test_the_built_in_studies_are_the_seed_s_levels():
                                                                          (0.1, False)}
     # 3000 psi, Table 5-1's pressure, on every run
     assert all("bottom_hole.pressure=2.0684e7" in t.overrides for t in t51.tasks)
+    maurer = sweep.load("maurer-study")
+    # four WOB levels a rock, at the same WOB / UCS steps on every rock (the UCS targets, Table 6-1)
+    ucs = {"weak": 21.59e6, "medium": 48.9e6, "strong": 90e6}
+    steps = {}
+    for p in maurer.points:
+        steps.setdefault(p["material"], []).append(p["wob_N_per_m"] / ucs[p["material"]])
+    assert set(steps) == set(ucs) and all(len(v) == 4 for v in steps.values())
+    for v in steps.values():  # the levels are rounded to 100 N/m: 0.5 % of the weak rock's lowest
+        assert v == pytest.approx(steps["medium"], rel=5e-3)
