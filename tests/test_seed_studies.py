@@ -87,3 +87,10 @@ def test_the_built_in_studies_are_the_seed_s_levels():
     assert set(steps) == set(ucs) and all(len(v) == 4 for v in steps.values())
     for v in steps.values():  # the levels are rounded to 100 N/m: 0.5 % of the weak rock's lowest
         assert v == pytest.approx(steps["medium"], rel=5e-3)
+
+
+def test_the_sweep_command_s_help_names_every_built_in_study():
+    text = (ROOT / "dempipe" / "cli.py").read_text()
+    line = next(l for l in text.splitlines() if "def study_sweep(" in l)
+    for name in sweep.builtin_studies():
+        assert name in line, name

@@ -11,7 +11,9 @@ between a rock cell and the fluid carries p x face length, from the fluid into t
 disk that covers that cell most. Summed, the load on any body is p times its wetted boundary's
 projection in each direction (a discrete divergence theorem): the groove's walls get their
 sideways share, a closed chip none net, an enclosed pore none. The cutter keeps the fluid out
-and carries no load.
+and carries no load; so do the closed side walls, within a max diameter of which nothing up to
+the rock's height there is fluid (the walls stand where the disks end: the gaps beside them are
+up to a radius wide and would otherwise fill).
 """
 
 from __future__ import annotations
@@ -35,7 +37,8 @@ MOVE_PER_UPDATE_CELLS = 0.25
 
 class SurfacePressure(Strict):
     pressure: float = Field(0.0, ge=0, le=1e9, description="bottom-hole pressure on the exposed surface, Pa (0: off)")
-    right_side: bool = Field(True, description="the right side is open to the fluid too (seed chapter 4)")
+    right_side: bool = Field(True, description="the right side is open to the fluid too (seed chapter 4; "
+                             "false with the moving window)")
     ramp_time: float = Field(0.0, ge=0, le=10, description="the pressure rises linearly from 0 over this time, s "
                              "(0: applied at once); a loose rock needs one (seed 5.3.1.1, docs/scenes/loose-sand.md)")
 

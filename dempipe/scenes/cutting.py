@@ -136,9 +136,10 @@ class CuttingScenario(SpecimenScenario):
         reaches the front's absorbing layer; behind it, after an advance, the cutter and the back
         layer are still inside (docs/moving-window.md)."""
         win, d = self.window, self.rock.max_diameter
-        if self.bottom_hole.pressure > 0:
-            raise ValueError("bottom_hole.pressure > 0 with window.enabled: not supported yet (the pressure's "
-                             "grid is bound to the first tiles; docs/moving-window.md); allowed with the window: 0")
+        if self.bottom_hole.pressure > 0 and self.bottom_hole.right_side:
+            raise ValueError("bottom_hole.right_side = true with window.enabled: the window's front is rock the "
+                             "model cut open, not a face the fluid sees (docs/moving-window.md); allowed with the "
+                             "window: false")
         # the rock the front layer covers must be at rest when the next tile makes it bulk again (its
         # disks then become 1/density_factor as heavy): the chip ahead of the edge reaches about a face
         # height (README: chips 5-9 mm ahead of the 8 mm cutter). At 5 mm (layer 3 + 2 mm) the chip
@@ -289,6 +290,8 @@ class CuttingScene(OnSpecimen):
                     "ramp_time": sc.bottom_hole.ramp_time,
                     # the fluid and the rock share the container, up to the box's first top
                     "x_hi": rock_end, "y_hi": box["yhi"], "cell": bhp_cell, "dilate": bhp_dilate,
+                    # the side walls stand where the disks end: gaps beside them are up to a max diameter
+                    "seal": rock.max_diameter,
                     "every": SurfacePressure.update_every(bhp_cell, cut.vx, step.dt)},
             "plugin_fix": bhp.pressure > 0,
             "steps": steps, "series_every": series_every,

@@ -25,7 +25,7 @@ def lattice(columns_height, skip=()):
             if (i, j) not in skip]
 
 
-def deck(plugin, rock, chip=(), obstacle=(), right="no", ramp=0.0, steps=0, ranks=1):
+def deck(plugin, rock, chip=(), obstacle=(), right="no", ramp=0.0, steps=0, ranks=1, seal=0.0):
     """Rock disks (type 1, IDs first), chip disks (type 2, also in the fix's group), obstacle
     disks (type 3); no pair forces and no integrator: the fix's loads are the only forces."""
     atoms = [f"create_atoms {t} single {x!r} {y!r} 0" for t, pts in ((1, rock), (2, chip), (3, obstacle))
@@ -38,7 +38,7 @@ def deck(plugin, rock, chip=(), obstacle=(), right="no", ramp=0.0, steps=0, rank
         "pair_style zero 0.002", "pair_coeff * *", "group rock type 1 2", "group tool type 3",
         "timestep 1e-6",
         f"fix bhp rock dem/surface/pressure {P!r} x 0 {W!r} y 0 0.02 cell {CELL!r} dilate {DILATE!r} right {right}"
-        + (f" ramp {ramp!r}" if ramp else "") + (" obstacle tool" if obstacle else ""),
+        + (f" ramp {ramp!r}" if ramp else "") + (" obstacle tool" if obstacle else "") + (f" seal {seal!r}" if seal else ""),
         f"run {steps}",
         'print "$(f_bhp[1]) $(f_bhp[2]) $(f_bhp[3])" file totals.txt screen no',
         "write_dump rock custom loads.txt id x y f_bhp[1] f_bhp[2] modify sort id format float %.17g",
@@ -122,6 +122,24 @@ def test_an_obstacle_keeps_the_fluid_off_what_it_covers(plugin, tmp_path):
     assert P * (W - 5e-3 - 2 * (R_TOOL + DILATE) - CELL) <= -fy <= P * (W - 5e-3)
     under = per[(per[:, 1] > 5.5e-3) & (per[:, 1] < 9.5e-3)]
     assert not np.abs(under[:, 3:5]).any()
+
+
+def test_a_sealed_side_keeps_the_fluid_out_of_the_gap_beside_it(plugin, tmp_path):
+    # the first column left out: a 1 mm gap between the left wall and the rock, 6 mm deep
+    rock = lattice([0] + [6] * 19)
+    (fx, fy, _), _ = loads(tmp_path / "open", plugin, rock)
+    # unsealed, the fluid fills the gap and pushes the rock off the wall: p x the gap's depth (its
+    # wetted height, the rock's 6 mm plus the dilation on top, to a cell)
+    assert fx == pytest.approx(P * 6e-3, abs=P * (DILATE + CELL))
+    # sealed over the gap and the first column's centres (3R: the scene seals a max diameter, where
+    # the side walls stand at the outermost disk edges), up to the rock's top there: no sideways
+    # load, and the sealed gap's top passes its share to the nearest disk of its row, so the
+    # vertical load is p x the width exactly again
+    (fx, fy, _), per = loads(tmp_path / "sealed", plugin, rock, seal=3 * R)
+    assert abs(fx) < 1e-9 * P * W
+    assert -fy == pytest.approx(P * W, rel=1e-12)
+    first = per[np.isclose(per[:, 1], 3 * R)]  # the first column's disks (x = 3R)
+    assert first[:, 4].min() < -P * 2 * R  # its top disk carries the gap's share as well as its own
 
 
 def test_the_ramp_raises_the_load_linearly(plugin, tmp_path):

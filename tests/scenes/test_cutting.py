@@ -204,11 +204,12 @@ def test_bottom_hole_pressure_adds_up_to_pressure_times_exposed_length(tmp_path,
     # width exactly (the divergence theorem on the grid)
     assert -first["pressure_load_y"] == pytest.approx(p * w, rel=1e-9)
     # the right side's pressure and the surface's sideways shares push the rock against the left
-    # wall: p x the height of rock there, the specimen's height to within its rough top (one max
-    # diameter, 0.6 mm of 6) and the dilation above it (a quarter min diameter)
-    assert p * (h - 6e-4) <= -first["pressure_load_x"] <= p * (h + 1.5e-4)
+    # wall (the gap beside it sealed): p x the height of rock there, the specimen's height to within
+    # its rough top (a min diameter, 0.6 mm of 6) below, and above it the dilation and a cell (a
+    # quarter min diameter each); measured 6.13 mm
+    assert p * (h - 6e-4) <= -first["pressure_load_x"] <= p * (h + 3e-4)
     # while the cutter covers part of the top (its wear flat and what the chip shields, ~1 mm of 25,
-    # measured -1.2 %) the mean vertical load stays within 5 % of p x the width
+    # measured -1.5 %) the mean vertical load stays within 5 % of p x the width
     assert abs(-s["pressure_load_y"].mean() - p * w) <= 0.05 * p * w
     # the fluid stays on the surface: the wetted length (the faces' |dx| + |dy|) is at least the
     # top and the right side, and at most the Manhattan length of a surface of semicircular bumps

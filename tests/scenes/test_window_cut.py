@@ -24,7 +24,7 @@ WINDOW = [f"rock.width={TILE}", "window.enabled=true", f"window.tiles={TILES}", 
     ("window.ahead=0.005", r"window\.ahead = 0\.005 m: the cut would reach into the front's absorbing layer"),
     ("window.tiles=2", r"window\.tiles = 2 .* leave"),
     ("window.cut_length=0.004", r"window\.cut_length = 0\.004 m: not longer than one tile"),
-    ("bottom_hole.pressure=1e6", r"bottom_hole\.pressure > 0 with window\.enabled"),
+    ("bottom_hole.pressure=1e6", r"bottom_hole\.right_side = true with window\.enabled"),
     ("window.every_steps=100000", r"window\.every_steps = 100000: the cutter moves"),
 ])
 def test_a_window_that_cannot_hold_the_cut_is_refused_before_anything_runs(tmp_path, override, message):
@@ -66,3 +66,27 @@ def test_a_cut_longer_than_its_window(tmp_path, cache_dir):
     assert (np.diff(series["bonds_lost"]) >= 0).all()
     end = pd.read_json(folder / "cutting_end.json", typ="series")
     assert end["atoms"] <= base + TILES * n
+
+
+@pytest.mark.engine
+def test_the_bottom_hole_pressure_follows_the_window(tmp_path, cache_dir):
+    """The pressure's grid spans the window's side walls and is made again at each advance: the
+    vertical load stays p x the window's width (not the cut's length), and before the cut it is
+    that exactly (every column holds rock down to the bottom wall)."""
+    p = 2e6
+    folder = cut_folder(tmp_path, cache_dir, *WINDOW, f"bottom_hole.pressure={p}", "bottom_hole.right_side=false")
+    tile = open(folder / "window_tile.lammps").read()
+    reach = {k: float(tile.split(f"{k} equal")[1].split()[0]) for k in ("tile_left_reach", "tile_right_reach")}
+    span = TILES * TILE + reach["tile_right_reach"] - reach["tile_left_reach"]
+    series = read_fix_print(folder / "cutting_series.txt")
+    log = pd.read_csv(folder / "window_log.txt", sep=r"\s+")
+    assert len(log) >= 2  # the window advanced
+    assert -series["pressure_load_y"].iloc[0] == pytest.approx(p * span, rel=1e-9)
+    # after the last advance the grid is the new window's: the cutter covers ~1 mm of it and the
+    # chips shield some more (measured -1.5 % on the fixed specimen's cut): within 5 %
+    after = series[series["x"] > log["tip_x"].iloc[-1]]
+    assert len(after) > 10
+    assert abs(-after["pressure_load_y"].mean() - p * span) <= 0.05 * p * span
+    # before the cut, between two closed walls, the sideways load is p x the difference of the rock's
+    # heights at the two walls (the gaps beside them sealed): under one max diameter (1 mm here)
+    assert abs(series["pressure_load_x"].iloc[0]) < p * 1e-3

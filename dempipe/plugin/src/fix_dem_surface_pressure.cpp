@@ -23,7 +23,7 @@ using namespace LAMMPS_NS;
 static_assert(sizeof(tagint) == sizeof(int), "dem/surface/pressure: built for 32-bit atom IDs (LAMMPS_SMALLBIG)");
 
 FixDemSurfacePressure::FixDemSurfacePressure(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), cell_req(0.0), dilate(0.0), ramp(0.0), xlo(0.0), xhi(0.0), ylo(0.0), yhi(0.0),
+    Fix(lmp, narg, arg), cell_req(0.0), dilate(0.0), ramp(0.0), seal(0.0), xlo(0.0), xhi(0.0), ylo(0.0), yhi(0.0),
     every(1), right_open(false), obstacle_group(-1), obstacle_bit(0), nx(0), ny(0), cx(0.0), cy(0.0),
     wetted(0.0), last_update(-1), applied_reduced(false), load_atom(nullptr), maxatom(0)
 {
@@ -67,6 +67,11 @@ FixDemSurfacePressure::FixDemSurfacePressure(LAMMPS *lmp, int narg, char **arg) 
       need(1);
       ramp = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       if (ramp < 0.0) error->all(FLERR, "fix dem/surface/pressure: ramp must be >= 0");
+      iarg += 2;
+    } else if (key == "seal") {
+      need(1);
+      seal = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (seal < 0.0) error->all(FLERR, "fix dem/surface/pressure: seal must be >= 0");
       iarg += 2;
     } else if (key == "obstacle") {
       need(1);
@@ -184,10 +189,38 @@ void FixDemSurfacePressure::update_surface()
     sol = solid_all.data();
   }
 
+  // a closed side (the left; the right unless open) keeps the fluid out of the gaps between it and
+  // the rock: in the columns within `seal` of it, nothing up to the row of the highest rock cell
+  // of those columns is fluid
+  sealed.assign(ncell, 0);
+  const int nseal = std::min(nx, static_cast<int>(std::ceil(seal / cx - 1e-9)));
+  for (int side = 0; side < (right_open ? 1 : 2); side++) {
+    auto column = [&](int k) { return side == 0 ? k : nx - 1 - k; };
+    int top = -1;
+    for (int k = 0; k < nseal; k++)
+      for (int j = ny - 1; j > top; j--)
+        if (own[static_cast<size_t>(j) * nx + column(k)].tag != 0) top = j;
+    for (int k = 0; k < nseal; k++)
+      for (int j = 0; j <= top; j++) sealed[static_cast<size_t>(j) * nx + column(k)] = 1;
+  }
+  // a sealed cell is the rock's for the load: the nearest rock cell of its row, inward, carries
+  // what its faces on the fluid take (so the columns beside a closed side keep their top's load)
+  proxy.assign(ncell, 0);
+  for (int side = 0; side < (right_open ? 1 : 2); side++) {
+    for (int j = 0; j < ny; j++) {
+      int tag = 0;
+      for (int k = nx - 1; k >= 0; k--) {    // from the interior toward the side: the last rock seen
+        const size_t c = static_cast<size_t>(j) * nx + (side == 0 ? k : nx - 1 - k);
+        if (own[c].tag != 0) tag = own[c].tag;
+        if (k < nseal && sealed[c] && own[c].tag == 0) proxy[c] = tag;
+      }
+    }
+  }
+
   // the fluid: uncovered cells reached from the open sides (top; right if open), 4-connected
   fluid.assign(ncell, 0);
   queue.clear();
-  auto open = [&](size_t c) { return own[c].tag == 0 && !sol[c]; };
+  auto open = [&](size_t c) { return own[c].tag == 0 && !sol[c] && !sealed[c]; };
   auto seed = [&](size_t c) {
     if (!fluid[c] && open(c)) {
       fluid[c] = 1;
@@ -212,7 +245,7 @@ void FixDemSurfacePressure::update_surface()
   for (int j = 0; j < ny; j++) {
     for (int ii = 0; ii < nx; ii++) {
       const size_t c = static_cast<size_t>(j) * nx + ii;
-      const int t = own[c].tag;
+      const int t = own[c].tag != 0 ? own[c].tag : (sealed[c] ? proxy[c] : 0);
       if (t == 0) continue;
       double fx = 0.0, fy = 0.0;
       const bool up = j == ny - 1 ? true : fluid[c + nx] != 0;

@@ -13,6 +13,11 @@
        ramp T                 the pressure rises linearly from 0 to P over the first T seconds
                               of simulated time (default 0: at once)
        obstacle GROUP         disks of GROUP (a tool) keep the fluid out but carry no load
+       seal S                 a closed side (the left; the right unless open) keeps the fluid out
+                              of the gaps between it and the rock: in the columns within S of it,
+                              no cell up to the row of their highest rock cell is fluid, and
+                              such a cell's faces on the fluid load the row's nearest rock disk
+                              inward (default 0)
 
    Every N steps the disks of the fix's group, each dilated by D, are rasterized on the grid
    (cell centre within r + D of a disk centre); the fluid is every uncovered cell reachable from
@@ -49,7 +54,7 @@ class FixDemSurfacePressure : public Fix {
   double memory_usage() override;
 
  private:
-  double pressure, cell_req, dilate, ramp;
+  double pressure, cell_req, dilate, ramp, seal;
   double xlo, xhi, ylo, yhi;
   int every;
   bool right_open;
@@ -64,7 +69,8 @@ class FixDemSurfacePressure : public Fix {
   };
   std::vector<Owner> owner, owner_all;
   std::vector<int> solid, solid_all;    // covered by an obstacle
-  std::vector<unsigned char> fluid;
+  std::vector<unsigned char> fluid, sealed;
+  std::vector<int> proxy;    // a sealed cell's load goes to this disk (atom ID)
   std::vector<int> queue;
 
   // the loads found at the last update: one entry per loaded disk
