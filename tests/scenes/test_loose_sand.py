@@ -45,8 +45,9 @@ RAMPED_PEAK_BOUND = 1.0  # J/m
 def test_a_pressure_raised_in_steps_does_not_strike_the_loose_rock(tmp_path, cache_dir):
     """20.7 MPa put at once on the loose rock's surface strikes it; raised linearly over 3 ms it
     does not (the bound above), and no disk leaves the rock. Once the pressure stands, the loose
-    rock's kinetic energy is the bonded rock's ringing under the same load (measured, 3.5 ms to the
-    touch, ramp 2 ms: mean 0.024 J/m against 0.029); while it still rises, the grains compact."""
+    rock's kinetic energy is about twice the bonded rock's ringing under the same load (measured,
+    3.5 ms to the touch, ramp 2 ms: mean 0.027 J/m against 0.013); while it still rises, the grains
+    compact (0.04-0.05 J/m)."""
     folder = cut_folder(tmp_path, cache_dir, *LOOSE_CUT, "bottom_hole.ramp_time=0.003")
     s = read_fix_print(folder / "cutting_series.txt")
     before = s[s["time"] < s["time"][(s["fx"] != 0) | (s["fy"] != 0)].iloc[0]]  # up to the cutter's first touch
