@@ -73,8 +73,16 @@ def fmt(m: float, h: float, n: int, scale: float = 1.0, digits: int = 3) -> str:
     return f"{text} ± {h * scale:.2g} ({n})" if np.isfinite(h) else f"{text} ({n})"
 
 
+# the metrics the reports read: a sweep none of whose runs found a window has no such columns
+METRICS = ("mrr_m2_per_s", "mean_doc_m", "mse_x_Pa", "mse_total_Pa", "removed_area_m2", "removed_area_total_m2",
+           "rop_m_per_s", "rop_m_per_h")
+
+
 def done_runs(folder: pathlib.Path) -> pd.DataFrame:
     runs = pd.read_csv(folder / "runs.csv")
+    for c in METRICS:
+        if c not in runs:
+            runs[c] = np.nan
     return runs[runs["state"] == "done"]
 
 

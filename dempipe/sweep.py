@@ -939,9 +939,16 @@ def report_page(sweep: Sweep, table, surfaces: list, figures: list, study_dir: P
             f'<span class="state">{_e(study_dir)}</span>.</p>']
     failed = [f"point {r['point']}: {r['reason']}" for _, r in table.iterrows() if r["state"] != "done"]
     body.append(_warnings(failed))
+    def levels(name, f):
+        if f.levels:
+            return _fmt(f.levels)
+        if f.range:
+            return f"{_fmt(f.range[0])} to {_fmt(f.range[1])}"
+        # a list design may name no levels: the values its points take
+        return _fmt(list(dict.fromkeys(p[name] for p in sweep.points)))
+
     body.append("<h2>Factors</h2>" + _table(
-        [(n, f.field, _fmt(f.levels) if f.levels else f"{_fmt(f.range[0])} to {_fmt(f.range[1])}")
-         for n, f in spec.factors.items()], ["column", "scenario field", "levels / range"]))
+        [(n, f.field, levels(n, f)) for n, f in spec.factors.items()], ["column", "scenario field", "levels / range"]))
 
     def cell(r, c):
         v = r.get(c)

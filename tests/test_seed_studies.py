@@ -11,7 +11,10 @@ from pathlib import Path
 import pytest
 import tomli_w
 
+import pandas as pd
+
 from dempipe import sweep
+from dempipe.errors import SimulationError
 from dempipe.scenes import RunOptions
 from tests.scenes.test_cutting import SMALL_CUT
 
@@ -34,7 +37,9 @@ def tiny(name: str, folder: Path) -> Path:
     (a list design), the tests' cut, one replicate."""
     data = tomllib.loads(sweep.builtin_studies()[name].read_text())
     points = sweep.load(name).points
-    data["set"] = data.get("set", []) + TINY  # the tiny grade's values win
+    fields = {f["field"] for f in data["factors"].values()}
+    # the tiny grade's values win, but for the fields the design sets (maurer-study's material)
+    data["set"] = data.get("set", []) + [o for o in TINY if o.split("=", 1)[0] not in fields]
     data["replicates"] = 1
     data["design"] = {"kind": "list", "points": [points[0], points[-1]]}
     for f in data["factors"].values():
@@ -47,23 +52,28 @@ def tiny(name: str, folder: Path) -> Path:
 @pytest.mark.engine
 @pytest.mark.parametrize("name", STUDIES)
 def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, name):
-    res = sweep.run_sweep(str(tiny(name, tmp_path)), RunOptions(runs_dir=tmp_path / "runs", cache_dir=cache_dir), jobs=2)
-    table = res.table
+    try:
+        folder = sweep.run_sweep(str(tiny(name, tmp_path)), RunOptions(runs_dir=tmp_path / "runs", cache_dir=cache_dir),
+                                 jobs=2).path
+    except SimulationError as exc:  # no point found a steady window: the tables and report are written
+        assert "no point finished" in str(exc)
+        folder = exc.run_dir
+    table = pd.read_csv(folder / "sweep.csv")
     assert len(table) == 2
     # every point ran its deck: a failure here may only be the tiny cut's missing steady window
     for reason in table["reason"].fillna(""):
         assert reason == "" or "no drilling metrics" in reason or "not steady" in reason, reason
-    assert (res.path / "report.html").exists() and (res.path / "runs.csv").exists()
+    assert (folder / "report.html").exists() and (folder / "runs.csv").exists()
     module = report_module()
     if name == "bhp-study":
-        text = module.bhp_study(res.path)
+        text = module.bhp_study(folder)
     elif name == "cleaning-study":
-        text = module.cleaning_study(res.path, tmp_path / "fig" / "cleaning-study.png")
+        text = module.cleaning_study(folder, tmp_path / "fig" / "cleaning-study.png")
         assert (tmp_path / "fig" / "cleaning-study.png").stat().st_size > 0
     elif name == "maurer-study":
-        text = module.maurer_study(res.path)
+        text = module.maurer_study(folder)
     else:
-        text = module.table_5_1(res.path, ROOT.parent / "shared" / "reference" / "table_5_1_loose_sand.csv")
+        text = module.table_5_1(folder, ROOT.parent / "shared" / "reference" / "table_5_1_loose_sand.csv")
     assert text.startswith("Written by `python benchmarks/seed_studies.py") and "| " in text
 
 
