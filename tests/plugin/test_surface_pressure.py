@@ -161,6 +161,7 @@ def test_the_same_loads_on_two_ranks(plugin, tmp_path):
     ("1e6 x 0 0.02 cell 1e-4", "x XLO XHI and y YLO YHI are required"),
     ("1e6 x 0.02 0 y 0 0.02 cell 1e-4", "x needs LO < HI"),
     ("-1 x 0 0.02 y 0 0.02 cell 1e-4", "P must be >= 0"),
+    ("1e6 x 0 0.02 y 0 0.02 cell 1e-4 dilate -1e-5", "dilate must be >= 0"),
     ("1e6 x 0 0.02 y 0 0.02 cell 1e-4 obstacle nosuch", "no group nosuch"),
     ("1e6 x 0 0.02 y 0 0.02 cell 1e-4 colour red", "unknown keyword colour"),
 ])

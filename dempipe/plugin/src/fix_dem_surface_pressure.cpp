@@ -45,14 +45,11 @@ FixDemSurfacePressure::FixDemSurfacePressure(LAMMPS *lmp, int narg, char **arg) 
       if (key == "x") xlo = lo, xhi = hi, have_x = true;
       else ylo = lo, yhi = hi, have_y = true;
       iarg += 3;
-    } else if (key == "cell") {
+    } else if (key == "cell" || key == "dilate" || key == "ramp" || key == "seal") {
       need(1);
-      cell_req = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      iarg += 2;
-    } else if (key == "dilate") {
-      need(1);
-      dilate = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      if (dilate < 0.0) error->all(FLERR, "fix dem/surface/pressure: dilate must be >= 0");
+      const double v = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      if (v < 0.0) error->all(FLERR, "fix dem/surface/pressure: {} must be >= 0", key);
+      (key == "cell" ? cell_req : key == "dilate" ? dilate : key == "ramp" ? ramp : seal) = v;
       iarg += 2;
     } else if (key == "every") {
       need(1);
@@ -62,16 +59,6 @@ FixDemSurfacePressure::FixDemSurfacePressure(LAMMPS *lmp, int narg, char **arg) 
     } else if (key == "right") {
       need(1);
       right_open = utils::logical(FLERR, arg[iarg + 1], false, lmp) == 1;
-      iarg += 2;
-    } else if (key == "ramp") {
-      need(1);
-      ramp = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      if (ramp < 0.0) error->all(FLERR, "fix dem/surface/pressure: ramp must be >= 0");
-      iarg += 2;
-    } else if (key == "seal") {
-      need(1);
-      seal = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
-      if (seal < 0.0) error->all(FLERR, "fix dem/surface/pressure: seal must be >= 0");
       iarg += 2;
     } else if (key == "obstacle") {
       need(1);
