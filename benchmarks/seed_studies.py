@@ -4,6 +4,7 @@
     python benchmarks/seed_studies.py cleaning-study SWEEP_FOLDER > benchmarks/cleaning-study.md
     python benchmarks/seed_studies.py table-5-1 SWEEP_FOLDER [TABLE_5_1.csv] > benchmarks/table-5-1.md
     python benchmarks/seed_studies.py maurer-study SWEEP_FOLDER > benchmarks/maurer-study.md
+    python benchmarks/seed_studies.py window-fj-wob SWEEP_FOLDER > benchmarks/window-fj-wob.md
 
 SWEEP_FOLDER: a finished `dempipe study sweep NAME ...` (its sweep.csv, runs.csv and study.toml).
 Every level's numbers stand on the replicates that found a steady window (runs.csv, state done):
@@ -331,6 +332,83 @@ def maurer_study(folder: pathlib.Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+# ---- window-fj-wob (issue 16 item 6: the flat-joint rock on a long windowed cut) ----------------
+
+def pooled_seams(folder: pathlib.Path, run_names, width: float, band: float, force: str):
+    """Fx or Fy near the seams (x = k W) against between them, the stretches of every run given
+    pooled (one level: one population): dempipe.analysis.seams on the concatenated stretches."""
+    from dempipe.analysis.seams import seam_signature
+
+    xs, vs, offset = [], [], 0.0
+    seams = []
+    for name in run_names:
+        s = series_of(folder, name)
+        if s is None:
+            continue
+        x = s["x"].to_numpy()
+        k = np.arange(1, int(x[-1] / width) + 1)
+        # each run's stretches shifted past the last run's, so that no stretch spans two runs
+        xs.append(x + offset)
+        vs.append(s[force].to_numpy())
+        seams.extend(k * width + offset)
+        offset += (k[-1] + 1) * width if len(k) else width
+    if len(seams) < 2:
+        return None
+    return seam_signature(np.concatenate(xs), np.concatenate(vs), seams, band)
+
+
+def window_fj_wob(folder: pathlib.Path) -> str:
+    spec = tomllib.loads((folder / "study.toml").read_text())
+    sets = dict(o.split("=", 1) for o in spec.get("set", []))
+    width, cut = float(sets["rock.width"]), float(sets["window.cut_length"])
+    runs = pd.read_csv(folder / "runs.csv")
+    done = done_runs(folder)
+    for c in ("contact_fraction", "x_start_m", "x_end_m", "mean_fy_N_per_m", "mean_fx_N_per_m"):
+        if c not in done:
+            done[c] = np.nan
+    lines = header("window-fj-wob", folder)
+    lines += [f"medium-fj cut {cut * 1e3:.0f} mm in force mode through a window of {sets['window.tiles']} tiles of "
+              f"{width * 1e3:.0f} mm. Steady share: the steady window's length over the cut up to the study "
+              f"region's end (x_end). Each cell: the replicates' mean ± 95 % half-width (Student t over the "
+              f"replicates that found a window; their count); in brackets, the single run's own batch-means "
+              f"half-width where one run stands alone.", "",
+              "| WOB (kN/m) | runs done | steady share | contact fraction | DOC (mm) | MSE_x (MPa) | mean Fy (kN/m) | Fy / WOB |",
+              "|---|---|---|---|---|---|---|---|"]
+    for w in sorted(runs["wob_N_per_m"].unique()):
+        sel = done[done["wob_N_per_m"] == w]
+        n_all = int((runs["wob_N_per_m"] == w).sum())
+        share = level((sel["x_end_m"] - sel["x_start_m"]) / sel["x_end_m"])
+
+        def cell(key, scale):
+            m, h, n = level(sel[key])
+            if n == 1 and f"{key}_ci95" in sel:
+                return f"{m * scale:.3g} [± {float(sel[f'{key}_ci95'].iloc[0]) * scale:.2g}] (1)"
+            return fmt(m, h, n, scale)
+        fy = level(sel["mean_fy_N_per_m"] / w)
+        lines.append(f"| {w / 1e3:g} | {share[2]} of {n_all} | {fmt(*share)} | {fmt(*level(sel['contact_fraction']))} | "
+                     f"{cell('mean_doc_m', 1e3)} | {cell('mse_x_Pa', 1e-6)} | {cell('mean_fy_N_per_m', 1e-3)} | {fmt(*fy)} |")
+    failed = runs[runs["state"] != "done"]
+    if len(failed):
+        lines += ["", "Runs with no steady window or not finished:", ""]
+        lines += [f"* WOB {r.wob_N_per_m / 1e3:g} kN/m, seed {r.seed}: {r.state}: {str(r.reason)[:160]}" for r in failed.itertuples()]
+    lines += ["", f"The seams (issue 16 item 2): Fx and Fy while the edge is within a max diameter (1 mm) of a seam "
+              f"(x = k x {width * 1e3:.0f} mm) against between the seams, every stretch of the level's runs pooled "
+              f"(`dempipe.analysis.seams`, Welch's 95 % interval on the stretches' means; runs whose deck ran to "
+              f"its end, with or without a steady window):", "",
+              "| WOB (kN/m) | force | near a seam (kN/m) | between (kN/m) | difference | resolved |", "|---|---|---|---|---|---|"]
+    for w in sorted(runs["wob_N_per_m"].unique()):
+        names = runs[runs["wob_N_per_m"] == w]["run"]
+        for force in ("fx", "fy"):
+            sig = pooled_seams(folder, names, width, 1e-3, force)
+            if sig is None:
+                lines.append(f"| {w / 1e3:g} | {force} | - | - | - | - |")
+                continue
+            lines.append(f"| {w / 1e3:g} | {force} | {sig.near.value / 1e3:.3g} ± {sig.near.half_width / 1e3:.2g} ({sig.near.batches}) | "
+                         f"{sig.far.value / 1e3:.3g} ± {sig.far.half_width / 1e3:.2g} ({sig.far.batches}) | "
+                         f"{sig.difference / 1e3:+.3g} ± {sig.half_width / 1e3:.2g} | {'yes' if sig.resolved else 'no'} |")
+    return "\n".join(lines) + "\n"
+
+
 if __name__ == "__main__":
     if len(sys.argv) < 3:
         sys.exit(__doc__)
@@ -344,9 +422,12 @@ if __name__ == "__main__":
         out = cleaning_study(folder, figure)
     elif study == "maurer-study":
         out = maurer_study(folder)
+    elif study == "window-fj-wob":
+        out = window_fj_wob(folder)
     elif study == "table-5-1":
         ref = pathlib.Path(sys.argv[3]) if len(sys.argv) > 3 else here.parents[1] / "shared" / "reference" / "table_5_1_loose_sand.csv"
         out = table_5_1(folder, ref)
     else:
-        sys.exit(f"unknown study {study!r}; allowed: bhp-study, cleaning-study, table-5-1, maurer-study")
+        sys.exit(f"unknown study {study!r}; allowed: bhp-study, cleaning-study, table-5-1, maurer-study, "
+                 "window-fj-wob")
     sys.stdout.write(out)

@@ -15,7 +15,9 @@ On a flat-joint material (bond model `flatjoint`, seed 6.2's own list) two knobs
 its specimens fail in compression by tensile segment cracks and the bond cohesion barely acts
 (docs/flat-joint.md): step 3 searches the slit fraction (1 - bonded - gapped) for the
 target UCS / T and then scales both bond strengths to the UCS; step 4 searches the flat joints'
-own friction (`joint_friction`). E and nu are matched, and re-tested, with strong bonds, as the
+own friction (`joint_friction`); a rock with no slit joint to trade (weak1-fj: bonded and gapped joints)
+takes the joint friction as its UCS/T knob instead (`flat_joint_ucs_knob`), and its friction angle is
+then not searched. E and nu are matched, and re-tested, with strong bonds, as the
 seed's steps 1-2 say: a flat-joint specimen with slit joints dilates from its first cracks, so
 the full test's fitted nu measures that, not an elastic constant (both are reported).
 
@@ -91,6 +93,10 @@ class CalibrationPlan(Strict):
     flat_joint_fraction: Literal["slit", "gapped"] = Field(
         "slit", description="flat joint: the unbonded kind the UCS/T search trades bonded joints for "
                             "(the other kind's fraction stays as in the material)")
+    flat_joint_ucs_knob: Literal["bonded_fraction", "joint_friction"] = Field(
+        "bonded_fraction", description="flat joint: what the UCS/T search moves: the bonded fraction (trading bonded "
+                                       "joints for `flat_joint_fraction`'s kind), or the joints' own friction (a rock "
+                                       "with no slit joint to trade: weak1-fj; its friction step is then not run)")
     steps: tuple[str, ...] = Field(("stiffness", "tensile", "ucs", "friction"), description="steps to run, in the seed's order")
 
     def model_post_init(self, __context) -> None:
@@ -99,6 +105,10 @@ class CalibrationPlan(Strict):
             raise ValueError(f"steps: unknown {bad}; allowed: {list(STEPS)}")
         if any(p < 0 for p in self.pressures):
             raise ValueError(f"pressures: {self.pressures} holds a negative pressure; allowed >= 0 Pa")
+        if self.flat_joint_ucs_knob == "joint_friction" and {"ucs", "friction"} <= set(self.steps):
+            raise ValueError("steps: with flat_joint_ucs_knob = joint_friction the UCS step searches the joint friction, "
+                             "which the friction step would then move again; run the steps without friction "
+                             "(e.g. --step stiffness --step tensile --step ucs)")
         for name in ("stiffness_ratio_bounds", "shear_ratio_bounds", "friction_bounds", "bonded_bounds"):
             lo, hi = getattr(self, name)
             if not 0 < lo < hi:
@@ -501,42 +511,64 @@ class Calibration:
         return _with(base, tensile_strength=base.tensile_strength * k, shear_strength=base.shear_strength * k)
 
     def _step_ucs_flat_joint(self, u_t: float, t_t: float) -> None:
-        """Flat joint: UCS / T by trading bonded joints for slit ones (or gapped ones: the plan's
-        `flat_joint_fraction`; the other kind's fraction stays), a root search on the bonded
-        fraction, each trial a UCS and a tension test; then both strengths scaled to the UCS (T
-        follows in proportion; the next round's tensile step corrects what is left)."""
-        ok = lambda r: abs(math.exp(r) - 1) <= self.plan.aim * self.plan.tolerance
-        slit = 1.0 - self.micro.bonded_fraction - self.micro.gapped_fraction
-        fixed = self.micro.gapped_fraction if self.plan.flat_joint_fraction == "slit" else slit
-        lo, hi = self.plan.bonded_bounds[0], min(self.plan.bonded_bounds[1], 1.0 - fixed)
+        """Flat joint: UCS / T by one knob, then both strengths scaled together (which keeps UCS/T).
+
+        The knob (`flat_joint_ucs_knob`): the bonded fraction, trading bonded joints for slit ones
+        (or gapped ones: `flat_joint_fraction`; the other kind's fraction stays), first guess a unit
+        slope in log ratio per 0.2 of phi_B; or, for a rock with no slit joint to trade, the joints'
+        own friction, a search on log(mu_j): the friction resists the sliding the compressive failure
+        needs and barely touches the tension test's opening (weak1-fj, three specimens each: mu_j
+        0.85 -> 1.36 -> 1.78 gave UCS 14.3 -> 17.8 -> 22.7 MPa at T 2.13 MPa throughout, so the
+        first guess takes UCS/T ~ mu_j^0.5; the search corrects it). Each trial is a UCS and a
+        tension test. A ratio r off its target splits evenly between UCS and T when the strengths
+        are scaled (UCS aimed at its target x sqrt(r)): the search stops within twice the single
+        aim, each property then within the aim (this halves the trials where the ratio is noisy)."""
+        aim = self.plan.aim * self.plan.tolerance
+        ok = lambda r: abs(math.exp(r) - 1) <= aim
+        ok_ratio = lambda r: abs(r) <= 2 * math.log1p(aim)
         last = {}
+        if self.plan.flat_joint_ucs_knob == "joint_friction":
+            lo, hi = (math.log(b) for b in self.plan.friction_bounds)
+            x0 = math.log(self.micro.friction)
+            knob = lambda x: {"friction": math.exp(x)}
+            guess = lambda x, r: x - r / 0.5
+            xtol, what = 0.01, f"joint friction within {self.plan.friction_bounds}"
+        else:
+            slit = 1.0 - self.micro.bonded_fraction - self.micro.gapped_fraction
+            fixed = self.micro.gapped_fraction if self.plan.flat_joint_fraction == "slit" else slit
+            lo, hi = self.plan.bonded_bounds[0], min(self.plan.bonded_bounds[1], 1.0 - fixed)
+            x0 = self.micro.bonded_fraction
 
-        def fractions(b: float) -> dict:
-            gapped = fixed if self.plan.flat_joint_fraction == "slit" else max(0.0, 1.0 - b - fixed)
-            return {"bonded_fraction": b, "gapped_fraction": gapped}
+            def knob(b: float) -> dict:
+                gapped = fixed if self.plan.flat_joint_fraction == "slit" else max(0.0, 1.0 - b - fixed)
+                return {"bonded_fraction": b, "gapped_fraction": gapped}
+            guess = lambda b, r: b + 0.2 * r  # more slit joints, higher UCS / T
+            xtol, what = 0.005, f"bonded fraction within ({lo}, {hi})"
 
-        def ratio_residual(b: float) -> float:
-            micro = _with(self.micro, **fractions(b))
+        def ratio_residual(x: float) -> float:
+            micro = _with(self.micro, **knob(x))
             u = self.ucs("ucs", micro)["ucs_Pa"]
             t = self.tension("ucs", micro)["tensile_strength_Pa"]
             self.micro = micro
             last.update(ucs=u, tensile=t)
             return math.log((u / t) / (u_t / t_t))
 
-        b0 = min(max(self.micro.bonded_fraction, lo), hi)
-        r0 = ratio_residual(b0)
-        b = b0
-        if not ok(r0):
-            # more slit joints, higher UCS / T: first guess from a unit slope in log ratio per 0.2 of phi_B
+        x0 = min(max(x0, lo), hi)
+        x, r = x0, ratio_residual(x0)
+        if not ok_ratio(r):
             try:
-                b = root_search(ratio_residual, b0, b0 + 0.2 * r0, lo, hi, ok, xtol=0.005, known={b0: r0})
+                x = root_search(ratio_residual, x0, guess(x0, r), lo, hi, ok_ratio, xtol=xtol, known={x0: r})
             except Unreachable as exc:
-                b = exc.args[0]
-                self.findings.append(f"UCS/T: bonded fraction within ({lo}, {hi}) gives UCS/T at best "
+                x = exc.args[0]
+                self.findings.append(f"UCS/T: {what} gives UCS/T at best "
                                      f"{last['ucs'] / last['tensile']:.2f}, target {u_t / t_t:.2f}")
-        base = _with(self.micro, **fractions(b))
-        r_base = math.log(self.ucs("ucs", base)["ucs_Pa"] / u_t)  # reused: tested in the search
-        self.micro = base if ok(r_base) else self._scale_strengths_to_ucs(base, r_base, u_t, ok)
+            r = ratio_residual(x)  # reused: tested in the search
+        base = _with(self.micro, **knob(x))
+        u_aim = u_t * math.exp(r / 2)
+        r_base = math.log(self.ucs("ucs", base)["ucs_Pa"] / u_aim)  # reused
+        self.micro = base if ok(r_base) else self._scale_strengths_to_ucs(base, r_base, u_aim, ok)
+        if self.plan.flat_joint_ucs_knob == "joint_friction":
+            self.findings.append("the joint friction was the UCS/T knob, so the friction angle (its knob too) is not searched")
 
     def step_friction(self) -> None:
         """Friction angle by the contact friction (seed 6.2 step 5; flat joint: the joints' own

@@ -174,6 +174,7 @@ def calibrate(material: str = typer.Argument(..., help="built-in material name o
               angle_tolerance: Optional[float] = typer.Option(None, "--angle-tolerance", help="friction angle tolerance, degrees (default 5)"),
               step: List[str] = typer.Option([], "--step", help="run only these steps (stiffness, tensile, ucs, friction; repeatable)"),
               flat_joint_fraction: Optional[str] = typer.Option(None, "--flat-joint-fraction", help="flat joint: the UCS/T step trades bonded joints for slit (default) or gapped ones"),
+              flat_joint_ucs_knob: Optional[str] = typer.Option(None, "--flat-joint-ucs-knob", help="flat joint: the UCS/T step moves the bonded fraction (default) or the joint friction (joint_friction)"),
               seeds: Optional[int] = typer.Option(None, "--seeds", help="specimens each test is averaged over (rock.seed 1..N; default 1): each costs one test"),
               jobs: Optional[int] = typer.Option(None, "--jobs", help="averaged specimens run at once (default 1)"),
               out: Optional[Path] = typer.Option(None, "--out", help="also write the calibrated material file here"),
@@ -188,7 +189,8 @@ def calibrate(material: str = typer.Argument(..., help="built-in material name o
     try:
         plan = make_plan(min_diameter=resolution, budget=budget, max_wall_s=max_time, tolerance=tolerance,
                          angle_tolerance_deg=angle_tolerance, steps=tuple(step) or None,
-                         flat_joint_fraction=flat_joint_fraction, seeds=seeds, jobs=jobs)
+                         flat_joint_fraction=flat_joint_fraction,
+                         flat_joint_ucs_knob=flat_joint_ucs_knob, seeds=seeds, jobs=jobs)
         opts = RunOptions(ranks=np, runs_dir=runs_dir, cache_dir=cache_dir)
         result, mat, folder = run_calibration(material, plan, opts, echo=typer.echo)
     except (InputError, SimulationError) as exc:
@@ -306,7 +308,7 @@ def study_es(scenario: str = typer.Argument(..., help="a cutting scenario (built
 
 
 @study_app.command("sweep")
-def study_sweep(study: str = typer.Argument(..., help="a study file (TOML) or a built-in study (chapter4-doe, bhp-study, cleaning-study, table-5-1, maurer-study)"),
+def study_sweep(study: str = typer.Argument(..., help="a study file (TOML) or a built-in study (chapter4-doe, bhp-study, cleaning-study, table-5-1, maurer-study, window-fj-wob)"),
                 executor: str = typer.Option("local", "--executor", help="local (J runs at a time here) or parsl"),
                 parsl_config: Optional[Path] = typer.Option(None, "--parsl-config", help="--executor parsl: a Python file defining `config` (examples/parsl-slurm.py)"),
                 jobs: int = typer.Option(1, "--jobs", help="local: runs at a time (jobs x --np at most the cores)"),

@@ -77,6 +77,9 @@ def test_apply_keeps_the_bond_to_contact_ratios():
     ({"friction_bounds": (2.0, 0.5)}, "friction_bounds"),
     ({"seeds": 0}, "seeds"),
     ({"jobs": 0}, "jobs"),
+    ({"flat_joint_ucs_knob": "cement"}, "flat_joint_ucs_knob"),
+    # the joint friction cannot be the UCS/T knob and the friction angle's in one pass
+    ({"flat_joint_ucs_knob": "joint_friction"}, "steps"),
 ])
 def test_bad_plans_are_refused_naming_the_field(fields, where):
     with pytest.raises(InputError, match=where):
@@ -152,6 +155,7 @@ def test_the_best_complete_retest_is_kept(tmp_path):
     (["medium", "--step", "dance"], "steps"),
     (["no-such-rock"], "material"),
     (["medium-fj", "--flat-joint-fraction", "voids"], "flat_joint_fraction"),
+    (["weak1-fj", "--flat-joint-ucs-knob", "joint_friction"], "friction step"),
     (["medium", "--seeds", "21"], "seeds"),
     (["medium", "--seeds", "2", "--jobs", "64"], "--jobs"),
 ])
@@ -162,6 +166,11 @@ def test_calibrate_cli_refuses_bad_input_and_writes_nothing(tmp_path, args, fiel
     res = dempipe("calibrate", *args, "--runs-dir", str(runs))
     assert res.returncode == 2 and field in res.stderr
     assert not runs.exists()
+
+
+def test_the_joint_friction_knob_is_accepted_without_the_friction_step():
+    plan = make_plan(flat_joint_ucs_knob="joint_friction", steps=("stiffness", "tensile", "ucs"))
+    assert plan.flat_joint_ucs_knob == "joint_friction"
 
 
 def test_flat_joint_knobs_are_the_joints_friction_and_fractions():

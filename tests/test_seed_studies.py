@@ -19,7 +19,7 @@ from dempipe.scenes import RunOptions
 from tests.scenes.test_cutting import SMALL_CUT
 
 ROOT = Path(__file__).parent.parent
-STUDIES = ["bhp-study", "cleaning-study", "table-5-1", "maurer-study"]
+STUDIES = ["bhp-study", "cleaning-study", "table-5-1", "maurer-study", "window-fj-wob"]
 # the tiny cut enters from the side at 1 mm: the rock then lies ahead of the cutter's entry long
 # enough for table-5-1's 3 ms pressure ramp to end before the study region (6 mm at 1 m/s)
 TINY = SMALL_CUT + ["cutter.start_depth=1e-3"]
@@ -40,6 +40,10 @@ def tiny(name: str, folder: Path) -> Path:
     fields = {f["field"] for f in data["factors"].values()}
     # the tiny grade's values win, but for the fields the design sets (maurer-study's material)
     data["set"] = data.get("set", []) + [o for o in TINY if o.split("=", 1)[0] not in fields]
+    if name == "window-fj-wob":  # the window test's 35 mm cut through 5 tiles of 5 mm (later values win)
+        from tests.scenes.test_window_cut import WINDOW
+
+        data["set"] += WINDOW
     data["replicates"] = 1
     data["design"] = {"kind": "list", "points": [points[0], points[-1]]}
     for f in data["factors"].values():
@@ -72,6 +76,8 @@ def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, na
         assert (tmp_path / "fig" / "cleaning-study.png").stat().st_size > 0
     elif name == "maurer-study":
         text = module.maurer_study(folder)
+    elif name == "window-fj-wob":
+        text = module.window_fj_wob(folder)
     else:
         text = module.table_5_1(folder, ROOT.parent / "shared" / "reference" / "table_5_1_loose_sand.csv")
     assert text.startswith("Written by `python benchmarks/seed_studies.py") and "| " in text
@@ -97,6 +103,10 @@ def test_the_built_in_studies_are_the_seed_s_levels():
     assert set(steps) == set(ucs) and all(len(v) == 4 for v in steps.values())
     for v in steps.values():  # the levels are rounded to 100 N/m: 0.5 % of the weak rock's lowest
         assert v == pytest.approx(steps["medium"], rel=5e-3)
+    window = sweep.load("window-fj-wob")
+    # issue 16 item 6: >= 4 WOB levels, a cut >= 150 mm, on medium-fj, through the window
+    assert len(window.points) >= 4 and all("window.enabled=true" in t.overrides for t in window.tasks)
+    assert all("window.cut_length=0.15" in t.overrides and "material=medium-fj" in t.overrides for t in window.tasks)
 
 
 def test_the_sweep_command_s_help_names_every_built_in_study():

@@ -50,7 +50,8 @@ FLAT_METRIC = METRIC | {"young": ("stiffness", "young_fit_Pa"), "poisson": ("sti
 # - the friction angle on the parallel bond: insensitive to the contact friction (phi 31.1 / 31.7 /
 #   31.5 deg at mu 0.5 / 1.38 / 2.0 on the medium), so never calibrated;
 # - the friction angle on the flat joints: the joint friction that reaches it costs the UCS
-#   (strong-fj: 62.7 deg only at joint friction 0.05, UCS 47.6 MPa against 90).
+#   (strong-fj: 62.7 deg only at joint friction 0.05, UCS 47.6 MPa against 90), and weak1-fj's joint
+#   friction is its UCS/T knob (1.61: no slit joint to trade; dempipe calibrate --flat-joint-ucs-knob).
 PARALLEL = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "measured",
             "friction_angle": "measured"}
 FLAT = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "target", "friction_angle": "measured"}

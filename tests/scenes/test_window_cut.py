@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from dempipe.analysis.seams import seam_signature
 from dempipe.errors import InputError
 from dempipe.io.fix_print import read_fix_print
 from dempipe.runs import execute, resolve
@@ -66,6 +67,17 @@ def test_a_cut_longer_than_its_window(tmp_path, cache_dir):
     assert (np.diff(series["bonds_lost"]) >= 0).all()
     end = pd.read_json(folder / "cutting_end.json", typ="series")
     assert end["atoms"] <= base + TILES * n
+    # no seam signature (issue 16 item 2): Fx and Fy while the edge is within a max diameter of a seam
+    # (x = k W) equal those between the seams within Welch's 95 % interval over the stretches'
+    # means (dempipe.analysis.seams). At this size the intervals are wide: on the four replicates
+    # of benchmarks/window-equivalence.md (5 mm tiles, 2 mm deep) every |difference| was at most
+    # 0.89 of its half-width (+-58 to +-352 kN/m), so this holds a seam to about a cut's own scatter;
+    # the long flat-joint cuts (benchmarks/window-fj-wob.md) measure it more finely. The run is
+    # deterministic: its outcome changes only with the code.
+    seams = np.arange(1, int(series["x"].iloc[-1] / width) + 1) * width
+    for force in ("fx", "fy"):
+        sig = seam_signature(series["x"], series[force], seams, 1e-3)
+        assert not sig.resolved, (force, sig)
 
 
 @pytest.mark.engine
