@@ -5,6 +5,7 @@
     python benchmarks/seed_studies.py table-5-1 SWEEP_FOLDER [TABLE_5_1.csv] > benchmarks/table-5-1.md
     python benchmarks/seed_studies.py maurer-study SWEEP_FOLDER > benchmarks/maurer-study.md
     python benchmarks/seed_studies.py window-fj-wob SWEEP_FOLDER > benchmarks/window-fj-wob.md
+    python benchmarks/seed_studies.py babatunde-study SWEEP_FOLDER > benchmarks/babatunde-study.md
 
 SWEEP_FOLDER: a finished `dempipe study sweep NAME ...` (its sweep.csv, runs.csv and study.toml).
 Every level's numbers stand on the replicates that found a steady window (runs.csv, state done):
@@ -332,6 +333,67 @@ def maurer_study(folder: pathlib.Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+# ---- babatunde-study (seed 5.3.2, 6.4: Table 5-2, Figs 5.12-5.17, 6.16-6.17) ---------------------
+
+POWERS = ("low", "medium", "high")
+
+
+def babatunde_study(folder: pathlib.Path) -> str:
+    """ROP, normalised ROP (ROP / A) and the gain over the table-less cut per WOB, frequency and power;
+    one run a point, so each carries its own batch-means interval (rop_m_per_h_ci95), and a gain the
+    two runs' intervals combined (independent runs: half-widths in quadrature)."""
+    runs = pd.read_csv(folder / "runs.csv")
+    done = done_runs(folder).copy()
+    if "rop_m_per_h_ci95" not in done:
+        done["rop_m_per_h_ci95"] = np.nan
+    lines = header("babatunde-study", folder)
+    lines += ["ROP in m/h (Appendix C: the mean depth of cut over the time) ± its run's 95 % batch-means half-width; "
+              "n-ROP = ROP / A (m/h per mm of table amplitude, Babatunde's normalisation); gain = ROP - the same WOB's "
+              "ROP without the table, ± the two intervals in quadrature; gain / A per mm. A run with no steady window "
+              "is '-'.", ""]
+
+    def rop(sel):
+        if len(sel) != 1:
+            return math.nan, math.nan
+        r = sel.iloc[0]
+        return float(r["rop_m_per_h"]), float(r["rop_m_per_h_ci95"])
+
+    verdicts = []
+    for f in sorted(runs.loc[runs["amplitude_m"] > 0, "frequency_Hz"].unique()):
+        amps = sorted(runs.loc[(runs["amplitude_m"] > 0) & (runs["frequency_Hz"] == f), "amplitude_m"].unique())
+        names = dict(zip(amps, POWERS)) if len(amps) == 3 else {a: f"{a * 1e3:.3g} mm" for a in amps}
+        lines += [f"**{f:g} Hz** (amplitudes: " + ", ".join(f"{names[a]} {a * 1e3:.4g} mm" for a in amps) + ")", "",
+                  "| WOB (kN/m) | ROP, no table | " + " | ".join(f"{names[a]}: ROP / n-ROP / gain / gain per mm" for a in amps) + " |",
+                  "|---|---|" + "---|" * len(amps)]
+        for w in sorted(runs["wob_N_per_m"].unique()):
+            r0, h0 = rop(done[(done["wob_N_per_m"] == w) & (done["amplitude_m"] == 0)])
+            cells, per_mm = [], []
+            for a in amps:
+                r, h = rop(done[(done["wob_N_per_m"] == w) & (done["frequency_Hz"] == f) & (done["amplitude_m"] == a)])
+                if not np.isfinite(r):
+                    cells.append("-")
+                    continue
+                g, hg = r - r0, math.hypot(h, h0)
+                a_mm = a * 1e3
+                per_mm.append((names[a], g / a_mm, hg / a_mm))
+                cells.append(f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / {g:+.3g} ± {hg:.2g} / {g / a_mm:+.3g} ± {hg / a_mm:.2g}"
+                             if np.isfinite(g) else f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / - / -")
+            lines.append(f"| {w / 1e3:g} | " + (f"{r0:.3g} ± {h0:.2g}" if np.isfinite(r0) else "-") + " | " + " | ".join(cells) + " |")
+            finite = [(n, v, hw) for n, v, hw in per_mm if np.isfinite(v)]
+            if len(finite) >= 2:
+                common = max(v - hw for _, v, hw in finite) <= min(v + hw for _, v, hw in finite)
+                resolved_gain = any(abs(v) > hw for _, v, hw in finite)
+                verdicts.append(f"* {f:g} Hz, WOB {w / 1e3:g} kN/m: the gain per mm of amplitude "
+                                + ("is the same for every power within the intervals (the gain proportional to A: "
+                                   "the seed's low-WOB finding held)" if common else
+                                   "differs between powers beyond the intervals (not proportional to A)")
+                                + ("" if resolved_gain else "; but no power's gain is resolved from 0"))
+        lines.append("")
+    lines += ["What the seed's finding needs (up to a WOB, gain proportional to A; beyond it, the powers' order "
+              "changing), point by point:", ""] + (verdicts or ["* no WOB has two powers with a steady window"])
+    return "\n".join(lines) + "\n"
+
+
 # ---- window-fj-wob (issue 16 item 6: the flat-joint rock on a long windowed cut) ----------------
 
 def pooled_seams(folder: pathlib.Path, run_names, width: float, band: float, force: str):
@@ -422,6 +484,8 @@ if __name__ == "__main__":
         out = cleaning_study(folder, figure)
     elif study == "maurer-study":
         out = maurer_study(folder)
+    elif study == "babatunde-study":
+        out = babatunde_study(folder)
     elif study == "window-fj-wob":
         out = window_fj_wob(folder)
     elif study == "table-5-1":
@@ -429,5 +493,5 @@ if __name__ == "__main__":
         out = table_5_1(folder, ref)
     else:
         sys.exit(f"unknown study {study!r}; allowed: bhp-study, cleaning-study, table-5-1, maurer-study, "
-                 "window-fj-wob")
+                 "window-fj-wob, babatunde-study")
     sys.stdout.write(out)

@@ -5,6 +5,7 @@ the sweep's folder. What they measure at the demo's grade: benchmarks/<study>.md
 docs/studies/chapter-5.md."""
 
 import importlib.util
+import math
 import tomllib
 from pathlib import Path
 
@@ -16,10 +17,11 @@ import pandas as pd
 from dempipe import sweep
 from dempipe.errors import SimulationError
 from dempipe.scenes import RunOptions
+from tests.conftest import ROCK
 from tests.scenes.test_cutting import SMALL_CUT
 
 ROOT = Path(__file__).parent.parent
-STUDIES = ["bhp-study", "cleaning-study", "table-5-1", "maurer-study", "window-fj-wob"]
+STUDIES = ["bhp-study", "cleaning-study", "table-5-1", "maurer-study", "window-fj-wob", "babatunde-study"]
 # the tiny cut enters from the side at 1 mm: the rock then lies ahead of the cutter's entry long
 # enough for table-5-1's 3 ms pressure ramp to end before the study region (6 mm at 1 m/s)
 TINY = SMALL_CUT + ["cutter.start_depth=1e-3"]
@@ -40,10 +42,14 @@ def tiny(name: str, folder: Path) -> Path:
     fields = {f["field"] for f in data["factors"].values()}
     # the tiny grade's values win, but for the fields the design sets (maurer-study's material)
     data["set"] = data.get("set", []) + [o for o in TINY if o.split("=", 1)[0] not in fields]
-    if name == "window-fj-wob":  # the window test's 35 mm cut through 5 tiles of 5 mm (later values win)
+    if name in ("window-fj-wob", "babatunde-study"):  # the window test's 35 mm cut, 5 tiles of 5 mm (later values win)
         from tests.scenes.test_window_cut import WINDOW
 
-        data["set"] += WINDOW
+        # on the study's own flat-joint rock (the one test of a flat-joint rock through the window), with
+        # the flat-joint force-mode test's 8 mm cutter (tests/plugin/test_scenes_on_flatjoint.py: the 4 mm
+        # one rode above this rock's surface at 45 kN/m), so the window's ahead: 2 mm of layer + its 7.5 mm
+        # face + 1 mm
+        data["set"] = [o for o in data["set"] if o != ROCK] + WINDOW + ["cutter.length=8e-3", "window.ahead=0.011"]
     data["replicates"] = 1
     data["design"] = {"kind": "list", "points": [points[0], points[-1]]}
     for f in data["factors"].values():
@@ -64,9 +70,10 @@ def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, na
         folder = exc.run_dir
     table = pd.read_csv(folder / "sweep.csv")
     assert len(table) == 2
-    # every point ran its deck: a failure here may only be the tiny cut's missing steady window
+    # every point ran its deck: a failure here may only be the tiny cut's verdict on what it measured
+    # (no steady window; on medium-fj through the tiny window, a cutter thrown above the surface)
     for reason in table["reason"].fillna(""):
-        assert reason == "" or "no drilling metrics" in reason or "not steady" in reason, reason
+        assert reason == "" or any(v in reason for v in ("no drilling metrics", "not steady", "rode above the surface")), reason
     assert (folder / "report.html").exists() and (folder / "runs.csv").exists()
     module = report_module()
     if name == "bhp-study":
@@ -78,6 +85,8 @@ def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, na
         text = module.maurer_study(folder)
     elif name == "window-fj-wob":
         text = module.window_fj_wob(folder)
+    elif name == "babatunde-study":
+        text = module.babatunde_study(folder)
     else:
         text = module.table_5_1(folder, ROOT.parent / "shared" / "reference" / "table_5_1_loose_sand.csv")
     assert text.startswith("Written by `python benchmarks/seed_studies.py") and "| " in text
@@ -103,6 +112,16 @@ def test_the_built_in_studies_are_the_seed_s_levels():
     assert set(steps) == set(ucs) and all(len(v) == 4 for v in steps.values())
     for v in steps.values():  # the levels are rounded to 100 N/m: 0.5 % of the weak rock's lowest
         assert v == pytest.approx(steps["medium"], rel=5e-3)
+    babatunde = sweep.load("babatunde-study")
+    # Table 5-2: 45, 55, 65 Hz x three powers, each at every WOB, and every WOB without a table
+    wobs = sorted({p["wob_N_per_m"] for p in babatunde.points})
+    assert len(wobs) >= 4 and wobs[-1] / wobs[0] == pytest.approx(129 / 45, rel=0.01)  # Table 5-2's span
+    for p in babatunde.points:  # the power mapping: A = 0.225 mm sqrt(P / 4) (45 Hz / f)^1.5, P = 1, 2, 4
+        if p["amplitude_m"] > 0:
+            assert any(p["amplitude_m"] == pytest.approx(2.25e-4 * math.sqrt(q / 4) * (45 / p["frequency_Hz"]) ** 1.5,
+                                                         rel=5e-4) for q in (1, 2, 4)), p
+    assert len(babatunde.points) == len(wobs) * (1 + 3 * 3)
+    assert all("shaking.frame=rock" in t.overrides for t in babatunde.tasks)
     window = sweep.load("window-fj-wob")
     # issue 16 item 6: >= 4 WOB levels, a cut >= 150 mm, on medium-fj, through the window
     assert len(window.points) >= 4 and all("window.enabled=true" in t.overrides for t in window.tasks)

@@ -18,6 +18,7 @@ flight follows M dvy/dt = -WOB(t): vy(t) - vy(t0) = -[wob (t - t0) + amplitude (
 from __future__ import annotations
 
 import math
+from typing import Literal
 
 import numpy as np
 from pydantic import Field
@@ -86,17 +87,20 @@ class Table(Strict):
     def check(self, dt: float, rock_width: float, rock_height: float) -> None:
         """ValueError naming the field and the limit: a period under MIN_STEPS_PER_PERIOD time
         steps, or pins that cover the rock."""
-        period = 1.0 / self.frequency
-        if period < MIN_STEPS_PER_PERIOD * dt:
-            raise ValueError(f"shaking.frequency = {self.frequency:g} Hz: its period {period:.4g} s is shorter than "
-                             f"{MIN_STEPS_PER_PERIOD} time steps ({MIN_STEPS_PER_PERIOD * dt:.4g} s); allowed: <= "
-                             f"{1.0 / (MIN_STEPS_PER_PERIOD * dt):.4g} Hz")
+        self.check_period(dt)
         if 2 * self.pin_width >= rock_width:
             raise ValueError(f"shaking.pin_width = {self.pin_width:g} m: two pins cover the whole rock "
                              f"({rock_width:g} m wide); allowed: < {rock_width / 2:g} m")
         if self.pin_height >= rock_height:
             raise ValueError(f"shaking.pin_height = {self.pin_height:g} m: taller than the rock ({rock_height:g} m); "
                              f"allowed: < {rock_height:g} m")
+
+    def check_period(self, dt: float) -> None:
+        period = 1.0 / self.frequency
+        if period < MIN_STEPS_PER_PERIOD * dt:
+            raise ValueError(f"shaking.frequency = {self.frequency:g} Hz: its period {period:.4g} s is shorter than "
+                             f"{MIN_STEPS_PER_PERIOD} time steps ({MIN_STEPS_PER_PERIOD * dt:.4g} s); allowed: <= "
+                             f"{1.0 / (MIN_STEPS_PER_PERIOD * dt):.4g} Hz")
 
     def context(self, group: str, kn: float, restitution: float) -> dict:
         """What _shaking.j2 takes: the table's motion and pins, the group it shakes, the walls' contact."""
@@ -126,21 +130,61 @@ class ShakingTable(Table):
 class CutTable(Table):
     """The shaking table under the cut (seed 5.2.6, 5.3.2: Babatunde's tests on a shaking table,
     the rock vibrated so that the contact with the cutter vibrates under a constant WOB). Off at
-    amplitude 0; the container's walls and kn are the cut's (templates/_shaking.j2)."""
+    amplitude 0; the container's walls and kn are the cut's (templates/_shaking.j2).
+
+    `frame = "lab"` moves the rock's bottom layer with the table, as the seed does. `frame = "rock"`
+    applies the same motion in the table's own frame (d'Alembert): there the rock is at rest and
+    every body is pushed by -m y_table''; the cutter, under its WOB, is pushed by
+    M A w^2 sin(w t) (upwards when the table moves up), so WOB(t) = wob - M A w^2 sin(w t)
+    (`cutter_load`). That is the lab-frame table exactly when the rock moves as one body with the
+    table, which it does far below its first mode: the `shaking` scene measured the surface and
+    centre of the demo's rock following a 50 Hz table within its 5 % test (Figs 5.8-5.9), and the
+    scene refuses a frequency above a tenth of the rock's quarter-wave mode. Loose debris is the
+    only body this leaves unshaken (the cleaning takes it away). With no rock motion the frame
+    works through the moving window, which the lab frame's cemented bottom layer does not."""
 
     amplitude: float = Field(0.0, ge=0, le=0.01, description="amplitude of the table's vertical motion, m "
                              "(0: no table; the rock rests on the container's bottom wall)")
+    frame: Literal["lab", "rock"] = Field(
+        "lab", description="lab: the rock's bottom layer moves with the table (seed 5.2.6); rock: the table's motion "
+                           "in its own frame, as the WOB's oscillation M A w^2 of the cutter (force mode; with the window)")
 
     @property
     def enabled(self) -> bool:
         return self.amplitude > 0
+
+    @property
+    def moves_rock(self) -> bool:
+        """The deck moves the rock with the table (the lab frame)."""
+        return self.enabled and self.frame == "lab"
+
+    def cutter_load(self, cutter_mass: float) -> "WobVibration":
+        """The rock frame's load on the cutter: WOB(t) = wob - M A w^2 sin(w t), as a WOB oscillation
+        (amplitude M A w^2, phase 180 degrees); M the cutter's mass per metre."""
+        # derived from validated fields, not an input: no bound of the WOB field's to meet
+        return WobVibration.model_construct(amplitude=cutter_mass * self.amplitude * self.omega ** 2,
+                                            frequency=self.frequency, phase_deg=180.0)
+
+    def check_frame(self, rock_modulus: float, rock_density: float, rock_height: float) -> None:
+        """The rock frame needs the rock to move as one body: the frequency at most a tenth of its
+        quarter-wave mode c / (4 H), c = sqrt(E / rho) (the deck's density, scaled)."""
+        if not self.enabled or self.frame != "rock":
+            return
+        mode = math.sqrt(rock_modulus / rock_density) / (4.0 * rock_height)
+        if self.frequency > mode / 10:
+            raise ValueError(f"shaking.frequency = {self.frequency:g} Hz with shaking.frame = \"rock\": the rock "
+                             f"({rock_height:g} m high, its quarter-wave mode {mode:.4g} Hz) no longer moves as one body "
+                             f"with the table; allowed: <= {mode / 10:.4g} Hz, or shaking.frame = \"lab\"")
 
     def check_cut(self, dt: float, duration: float, rock_width: float, rock_height: float, depth: float) -> None:
         """Besides Table.check: a period longer than the cut shakes nothing, and an amplitude of
         the depth the cutter is set to (or more) lifts the rock off the cutter every period."""
         if not self.enabled:
             return
-        self.check(dt, rock_width, rock_height)
+        if self.frame == "lab":
+            self.check(dt, rock_width, rock_height)
+        else:  # no pins in the rock's frame: the period alone
+            self.check_period(dt)
         period = 1.0 / self.frequency
         if period > duration:
             raise ValueError(f"shaking.frequency = {self.frequency:g} Hz: its period {period:.4g} s is longer than "

@@ -115,12 +115,20 @@ class CuttingScenario(SpecimenScenario):
             )
         if end - self.output.stop_before_wall <= x0:
             raise ValueError("output.stop_before_wall: the cut would end before it starts")
-        if self.shaking.enabled and self.damping_layer.enabled:
+        if self.shaking.moves_rock and self.damping_layer.enabled:
             raise ValueError(f"shaking.amplitude = {self.shaking.amplitude:g} m: a shaking table has no absorbing layer "
                              f"(seed 5.2.6: it would damp the motion the table applies); set damping_layer.enabled = false")
-        if self.shaking.enabled and self.window.enabled:
-            raise ValueError(f"shaking.amplitude = {self.shaking.amplitude:g} m with window.enabled: not supported yet "
-                             f"(the table is the first tiles' bottom layer); allowed with the window: 0")
+        if self.shaking.moves_rock and self.window.enabled:
+            raise ValueError(f"shaking.amplitude = {self.shaking.amplitude:g} m with window.enabled: the lab frame's table "
+                             f"moves the first tiles' bottom layer, not the tiles added later; allowed with the window: "
+                             f"shaking.frame = \"rock\" (the table's motion in its own frame)")
+        if self.shaking.enabled and self.shaking.frame == "rock":
+            if self.cutter.control != "force":
+                raise ValueError(f"shaking.frame = \"rock\": the table's motion is the cutter's WOB oscillation, in force "
+                                 f"mode only (cutter.control = \"force\"); allowed in depth mode: shaking.frame = \"lab\"")
+            if self.wob_vibration.enabled:
+                raise ValueError(f"wob_vibration.amplitude = {self.wob_vibration.amplitude:g} N/m with shaking.frame = "
+                                 f"\"rock\": the deck carries one oscillation of the WOB; allowed: 0 (or shaking.frame = \"lab\")")
         if self.wob_vibration.enabled and self.cutter.control != "force":
             raise ValueError(f"wob_vibration.amplitude = {self.wob_vibration.amplitude:g} N/m: the WOB oscillates "
                              f"in force mode only (cutter.control = \"force\"); allowed here: 0")
@@ -167,9 +175,17 @@ def series_columns(sc) -> list[tuple[str, str]]:
             ("removed_area", "removed_area"), ("bonds_lost", "bonds_lost"), ("ke", "ke")]
     if sc.bottom_hole.pressure > 0:
         cols += [("bhp_load_x", "pressure_load_x"), ("bhp_load_y", "pressure_load_y"), ("bhp_wetted", "wetted_length")]
-    if sc.shaking.enabled:
+    if sc.shaking.moves_rock:
         cols += [("table_dy", "table_y")]
     return cols
+
+
+def wob_oscillation(sc) -> WobVibration:
+    """The WOB's oscillation the deck applies: the scene's own, or a rock-frame table's load on the
+    cutter (CutTable.cutter_load; the scene refuses both at once)."""
+    if sc.shaking.enabled and sc.shaking.frame == "rock":
+        return sc.shaking.cutter_load(sc.cutter.mass)
+    return sc.wob_vibration
 
 
 def cut_end(sc) -> float:
@@ -227,13 +243,15 @@ class CuttingScene(OnSpecimen):
         ramp_distance = sum(v * n * step.dt for v, n in ramp)
         steps = int(math.ceil((x_stop - x0 - ramp_distance) / cut.vx / step.dt))
         series_every = max(1, round(out.series_interval / step.dt))
-        vib = sc.wob_vibration
         duration = (steps + sum(n for _, n in ramp)) * step.dt
         # the depth the cutter is set at: the table's amplitude must stay below it
         set_depth = cut.depth if cut.control == "depth" else (cut.start_depth or rock.min_diameter)
         try:
-            vib.check(step.dt, duration)
             sc.shaking.check_cut(step.dt, duration, rock.width, rock.height, set_depth)
+            sc.shaking.check_frame(material.targets.young or material.contact.modulus,
+                                   material.density * sc.output.density_scale, rock.height)
+            vib = wob_oscillation(sc)
+            vib.check(step.dt, duration)
         except ValueError as exc:
             raise InputError(str(exc)) from None
         bhp = sc.bottom_hole
@@ -274,8 +292,8 @@ class CuttingScene(OnSpecimen):
                           "local_damping": sc.container.local_damping, "x_lo": 0.0, "x_hi": rock_end,
                           "window": window["enabled"],
                           # a shaking table's side walls stand where the disks end (_shaking.j2)
-                          "side_walls": not window["enabled"] and not sc.shaking.enabled},
-            "shaking": {"enabled": sc.shaking.enabled,
+                          "side_walls": not window["enabled"] and not sc.shaking.moves_rock},
+            "shaking": {"enabled": sc.shaking.moves_rock,
                         **sc.shaking.context("rock", kw, material.contact.restitution)},
             "series_columns": series_columns(sc),
             "layer": {"enabled": layer.enabled, "thickness": layer.thickness,
@@ -332,7 +350,7 @@ class CuttingScene(OnSpecimen):
         if sc.cutter.control == "force":
             window = series[(series["x"] >= metrics["x_start_m"]) & (series["x"] <= metrics["x_end_m"])]
             # the WOB the cutter carried over the window: its mean, an oscillating one's included
-            wob = float(np.mean(sc.wob_vibration.wob(sc.cutter.wob, window["time"])))
+            wob = float(np.mean(wob_oscillation(sc).wob(sc.cutter.wob, window["time"])))
             balance = drilling.force_balance(window["fy"], wob, sc.cutter.mass, window["time"],
                                              window["vy"], st.force_balance_tolerance)
             balanced = balance.pop("balanced")
