@@ -13,7 +13,9 @@ their mean and the Student t 95 % interval of their scatter, with their count. A
 levels carries the interval of the two means' standard errors combined (first order), t on the
 pooled degrees of freedom. The cleaning study also draws the seed's Figures 5.5 and 5.6 from every
 replicate whose deck ran to its end (a cut with no steady window still has its series), beside
-the markdown: cleaning-study.png in the folder of the markdown's path given by --figure."""
+the markdown: cleaning-study.png in the folder of the markdown's path given by --figure. The two
+flat-joint studies through the moving window (window-fj-wob, babatunde-study) also measure every
+run's whole cut past its entry, steady or not (`whole_cut`): a flat-joint cut is often intermittent."""
 from __future__ import annotations
 
 import datetime
@@ -270,6 +272,21 @@ def table_5_1(folder: pathlib.Path, reference: pathlib.Path) -> str:
             for key, ref in keys[1:]:
                 lines.append(f"| friction 0.1 / 0.5, {key}, {'cemented' if bonded else 'loose'} | "
                              f"{show(*ratio(c1[key], c5[key]))} | {s1[ref] / s5[ref]:.2f} |")
+    x_hi = cut - 0.006  # the demo's study.margin
+    lines += ["", f"Every run's whole cut from {ENTRY * 1e3:.0f} to {x_hi * 1e3:.0f} mm, steady or not (`whole_cut`): the "
+              f"Appendix C depth of cut from the cutter's tip and the rock removed per metre of cut (d removed_area / dx), "
+              f"each ± its batch-means 95 % half-width, and the shares of samples with the cutter touching rock and "
+              f"with its tip above the surface (a cutter thrown off the rock):", "",
+              "| WOB (kN/m) | seed | steady window | DOC from the tip (mm) | removed depth (mm) | contact | tip above the surface |",
+              "|---|---|---|---|---|---|---|"]
+    for r in runs.sort_values(["wob_N_per_m", "seed"]).itertuples():
+        c = whole_cut(folder, r.run, x_hi)
+        if c is None:
+            lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | - | - | - | - |")
+            continue
+        lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | "
+                     f"{c['doc_m'] * 1e3:.3g} ± {c['doc_ci95'] * 1e3:.2g} | {c['removed_depth_m'] * 1e3:.3g} ± "
+                     f"{c['removed_ci95'] * 1e3:.2g} | {c['contact_fraction']:.2f} | {c['above_fraction']:.2f} |")
     failed = runs[runs["state"] != "done"]
     if len(failed):
         lines += ["", "The runs that found no steady window, and why:", ""]
@@ -333,30 +350,66 @@ def maurer_study(folder: pathlib.Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+# ---- a whole cut past its entry, steady or not (the flat-joint rocks through the window) ---------
+
+ENTRY = 0.02  # m: two 10 mm tiles, past the demo's 7-14 mm entry transient (cutting-demo.toml)
+
+
+def whole_cut(folder: pathlib.Path, run: str, x_hi: float):
+    """A run's cut from ENTRY to x_hi whether or not it found a steady window (its deck ran to its
+    end): the Appendix C ROP from the cutter's depth (batch-means 95 % interval of the mean depth,
+    over the span's time), the rock removed per metre of cut (d removed_area / dx, its batch-means
+    ratio interval), the contact fraction. None when the deck did not run to its end."""
+    import json
+
+    from dempipe.analysis import drilling, steady
+
+    s = series_of(folder, run)
+    if s is None:
+        return None
+    surface = json.loads((folder / run / "cutting_start.json").read_text())["surface_y"]
+    reg = s[(s["x"] >= ENTRY) & (s["x"] <= x_hi)]
+    if len(reg) < drilling.MIN_WINDOW_SAMPLES:
+        return None
+    t, x, y = (reg[c].to_numpy(dtype=float) for c in ("time", "x", "y"))
+    span = t[-1] - t[0]
+    doc = steady.mean_ci(surface - y)
+    removed = steady.ratio_ci(np.diff(reg["removed_area"].to_numpy(dtype=float)), np.diff(x))
+    return {"rop_m_per_h": drilling.m_per_s_to_m_per_h(drilling.rop_appendix_c(x, y, t, surface)),
+            "rop_ci95": drilling.m_per_s_to_m_per_h(doc.half_width / span),
+            "doc_m": doc.value, "doc_ci95": doc.half_width,
+            "removed_depth_m": removed.value, "removed_ci95": removed.half_width,
+            "contact_fraction": float(np.mean(np.hypot(reg["fx"], reg["fy"]) > 0)),
+            "above_fraction": float(np.mean(y > surface))}
+
+
 # ---- babatunde-study (seed 5.3.2, 6.4: Table 5-2, Figs 5.12-5.17, 6.16-6.17) ---------------------
 
 POWERS = ("low", "medium", "high")
 
 
 def babatunde_study(folder: pathlib.Path) -> str:
-    """ROP, normalised ROP (ROP / A) and the gain over the table-less cut per WOB, frequency and power;
-    one run a point, so each carries its own batch-means interval (rop_m_per_h_ci95), and a gain the
+    """ROP, normalised ROP (ROP / A) and the gain over the table-less cut per WOB, frequency and power,
+    every run's whole cut past its entry (`whole_cut`: a flat-joint cut seldom holds a steady window
+    through 100 mm); one run a point, so each carries its own batch-means interval, and a gain the
     two runs' intervals combined (independent runs: half-widths in quadrature)."""
+    spec = tomllib.loads((folder / "study.toml").read_text())
+    sets = dict(o.split("=", 1) for o in spec.get("set", []))
+    x_hi = float(sets["window.cut_length"]) - 0.006  # the demo's study.margin
     runs = pd.read_csv(folder / "runs.csv")
-    done = done_runs(folder).copy()
-    if "rop_m_per_h_ci95" not in done:
-        done["rop_m_per_h_ci95"] = np.nan
+    cuts = {r.run: whole_cut(folder, r.run, x_hi) for r in runs.itertuples()}
     lines = header("babatunde-study", folder)
-    lines += ["ROP in m/h (Appendix C: the mean depth of cut over the time) ± its run's 95 % batch-means half-width; "
-              "n-ROP = ROP / A (m/h per mm of table amplitude, Babatunde's normalisation); gain = ROP - the same WOB's "
-              "ROP without the table, ± the two intervals in quadrature; gain / A per mm. A run with no steady window "
-              "is '-'.", ""]
+    lines += [f"ROP in m/h (Appendix C: the cutter's mean depth of cut over the time), over every run's cut from "
+              f"{ENTRY * 1e3:.0f} mm to {x_hi * 1e3:.0f} mm whether or not it held a steady window, ± its batch-means 95 % "
+              f"half-width; n-ROP = ROP / A (m/h per mm of table amplitude, Babatunde's normalisation); gain = ROP - "
+              f"the same WOB's ROP without the table, ± the two intervals in quadrature; gain / A per mm. '-': the "
+              f"deck did not run to its end.", ""]
 
     def rop(sel):
-        if len(sel) != 1:
+        if len(sel) != 1 or cuts.get(sel.iloc[0]["run"]) is None:
             return math.nan, math.nan
-        r = sel.iloc[0]
-        return float(r["rop_m_per_h"]), float(r["rop_m_per_h_ci95"])
+        c = cuts[sel.iloc[0]["run"]]
+        return c["rop_m_per_h"], c["rop_ci95"]
 
     verdicts = []
     for f in sorted(runs.loc[runs["amplitude_m"] > 0, "frequency_Hz"].unique()):
@@ -366,10 +419,10 @@ def babatunde_study(folder: pathlib.Path) -> str:
                   "| WOB (kN/m) | ROP, no table | " + " | ".join(f"{names[a]}: ROP / n-ROP / gain / gain per mm" for a in amps) + " |",
                   "|---|---|" + "---|" * len(amps)]
         for w in sorted(runs["wob_N_per_m"].unique()):
-            r0, h0 = rop(done[(done["wob_N_per_m"] == w) & (done["amplitude_m"] == 0)])
+            r0, h0 = rop(runs[(runs["wob_N_per_m"] == w) & (runs["amplitude_m"] == 0)])
             cells, per_mm = [], []
             for a in amps:
-                r, h = rop(done[(done["wob_N_per_m"] == w) & (done["frequency_Hz"] == f) & (done["amplitude_m"] == a)])
+                r, h = rop(runs[(runs["wob_N_per_m"] == w) & (runs["frequency_Hz"] == f) & (runs["amplitude_m"] == a)])
                 if not np.isfinite(r):
                     cells.append("-")
                     continue
@@ -389,8 +442,19 @@ def babatunde_study(folder: pathlib.Path) -> str:
                                    "differs between powers beyond the intervals (not proportional to A)")
                                 + ("" if resolved_gain else "; but no power's gain is resolved from 0"))
         lines.append("")
-    lines += ["What the seed's finding needs (up to a WOB, gain proportional to A; beyond it, the powers' order "
-              "changing), point by point:", ""] + (verdicts or ["* no WOB has two powers with a steady window"])
+    lines += ["Every run's cut (the same span): whether it held a steady window (MSER-5 and the settled-DOC "
+              "rule), the share of samples with the cutter touching rock and with its tip above the surface, and the "
+              "rock removed per metre of cut (d removed_area / dx, mm, ± its batch-means half-width):", "",
+              "| WOB (kN/m) | f (Hz) | A (mm) | steady window | contact | tip above the surface | removed depth (mm) |",
+              "|---|---|---|---|---|---|---|"]
+    for r in runs.sort_values(["wob_N_per_m", "frequency_Hz", "amplitude_m"]).itertuples():
+        c = cuts.get(r.run)
+        cell = "-" if c is None else (f"{c['contact_fraction']:.2f} | {c['above_fraction']:.2f} | "
+                                      f"{c['removed_depth_m'] * 1e3:.3g} ± {c['removed_ci95'] * 1e3:.2g}")
+        lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.frequency_Hz:g} | {r.amplitude_m * 1e3:.4g} | "
+                     f"{'yes' if r.state == 'done' else 'no'} | {cell if c else '- | - | -'} |")
+    lines += ["", "What the seed's finding needs (up to a WOB, gain proportional to A; beyond it, the powers' order "
+              "changing), point by point:", ""] + (verdicts or ["* no WOB has two powers whose decks ran to their end"])
     return "\n".join(lines) + "\n"
 
 
@@ -449,6 +513,21 @@ def window_fj_wob(folder: pathlib.Path) -> str:
         fy = level(sel["mean_fy_N_per_m"] / w)
         lines.append(f"| {w / 1e3:g} | {share[2]} of {n_all} | {fmt(*share)} | {fmt(*level(sel['contact_fraction']))} | "
                      f"{cell('mean_doc_m', 1e3)} | {cell('mse_x_Pa', 1e-6)} | {cell('mean_fy_N_per_m', 1e-3)} | {fmt(*fy)} |")
+    x_hi = cut - 0.006  # the demo's study.margin
+    lines += ["", f"Every run's whole cut from {ENTRY * 1e3:.0f} to {x_hi * 1e3:.0f} mm, steady or not (`whole_cut`): the "
+              f"Appendix C depth of cut from the cutter's tip and the rock removed per metre of cut (d removed_area / dx), "
+              f"each ± its batch-means 95 % half-width, and the shares of samples with the cutter touching rock and "
+              f"with its tip above the surface (a cutter thrown off the rock):", "",
+              "| WOB (kN/m) | seed | steady window | DOC from the tip (mm) | removed depth (mm) | contact | tip above the surface |",
+              "|---|---|---|---|---|---|---|"]
+    for r in runs.sort_values(["wob_N_per_m", "seed"]).itertuples():
+        c = whole_cut(folder, r.run, x_hi)
+        if c is None:
+            lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | - | - | - | - |")
+            continue
+        lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | "
+                     f"{c['doc_m'] * 1e3:.3g} ± {c['doc_ci95'] * 1e3:.2g} | {c['removed_depth_m'] * 1e3:.3g} ± "
+                     f"{c['removed_ci95'] * 1e3:.2g} | {c['contact_fraction']:.2f} | {c['above_fraction']:.2f} |")
     failed = runs[runs["state"] != "done"]
     if len(failed):
         lines += ["", "Runs with no steady window or not finished:", ""]

@@ -55,12 +55,9 @@ FLAT_METRIC = METRIC | {"young": ("stiffness", "young_fit_Pa"), "poisson": ("sti
 PARALLEL = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "measured",
             "friction_angle": "measured"}
 FLAT = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "target", "friction_angle": "measured"}
-# - weak2-fj is not calibrated (its first comment: no knob of the calibration's reaches its UCS/T,
-#   benchmarks/weak-flatjoint-knobs.md): every property as measured
-UNCALIBRATED = dict.fromkeys(FLAT, "measured")
 RETESTS = {"medium": PARALLEL, "weak": PARALLEL, "strong": PARALLEL, "medium-rotational": PARALLEL,
            "carthage": {"ucs": "target"},  # the seed gives chapter 4's rock a UCS alone
-           "medium-fj": FLAT, "strong-fj": FLAT, "weak1-fj": FLAT, "weak2-fj": UNCALIBRATED}
+           "medium-fj": FLAT, "strong-fj": FLAT, "weak1-fj": FLAT, "weak2-fj": FLAT}
 
 
 def retest_cases(name: str, work: Path) -> dict[str, tuple[str, list[str]]]:
@@ -162,7 +159,8 @@ def test_the_scatter_file_was_measured_on_the_shipped_file(name):
         assert len(cases[case][metric]["values"]) >= 3  # the issue's three seeds at least
 
 
-NOT_CALIBRATED = {name for name, held in RETESTS.items() if held is UNCALIBRATED}
+# a rock held to no target at all is one shipped uncalibrated (none since 2026-12-18)
+NOT_CALIBRATED = {name for name, held in RETESTS.items() if set(held.values()) == {"measured"}}
 
 
 @pytest.mark.parametrize("name", sorted(RETESTS))
