@@ -275,18 +275,20 @@ def table_5_1(folder: pathlib.Path, reference: pathlib.Path) -> str:
     x_hi = cut - 0.006  # the demo's study.margin
     lines += ["", f"Every run's whole cut from {ENTRY * 1e3:.0f} to {x_hi * 1e3:.0f} mm, steady or not (`whole_cut`): the "
               f"Appendix C depth of cut from the cutter's tip and the rock removed per metre of cut (d removed_area / dx), "
-              f"each ± its batch-means 95 % half-width, and the shares of samples with the cutter touching rock and "
-              f"with its tip above the surface (a cutter thrown off the rock):", "",
-              "| WOB (kN/m) | seed | steady window | DOC from the tip (mm) | removed depth (mm) | contact | tip above the surface |",
-              "|---|---|---|---|---|---|---|"]
+              f"each ± its batch-means 95 % half-width, the shares of samples with the cutter touching rock and "
+              f"with its tip above the surface (a cutter thrown off the rock), and the length of cut per independent "
+              f"depth sample (the span over the batch means' effective count):", "",
+              "| WOB (kN/m) | seed | steady window | DOC from the tip (mm) | removed depth (mm) | contact | tip above the surface | DOC correlated over (mm) |",
+              "|---|---|---|---|---|---|---|---|"]
     for r in runs.sort_values(["wob_N_per_m", "seed"]).itertuples():
         c = whole_cut(folder, r.run, x_hi)
         if c is None:
-            lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | - | - | - | - |")
+            lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | - | - | - | - | - |")
             continue
         lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | "
                      f"{c['doc_m'] * 1e3:.3g} ± {c['doc_ci95'] * 1e3:.2g} | {c['removed_depth_m'] * 1e3:.3g} ± "
-                     f"{c['removed_ci95'] * 1e3:.2g} | {c['contact_fraction']:.2f} | {c['above_fraction']:.2f} |")
+                     f"{c['removed_ci95'] * 1e3:.2g} | {c['contact_fraction']:.2f} | {c['above_fraction']:.2f} | "
+                     f"{c['doc_correlation_m'] * 1e3:.3g} |")
     failed = runs[runs["state"] != "done"]
     if len(failed):
         lines += ["", "The runs that found no steady window, and why:", ""]
@@ -380,7 +382,10 @@ def whole_cut(folder: pathlib.Path, run: str, x_hi: float):
             "doc_m": doc.value, "doc_ci95": doc.half_width,
             "removed_depth_m": removed.value, "removed_ci95": removed.half_width,
             "contact_fraction": float(np.mean(np.hypot(reg["fx"], reg["fy"]) > 0)),
-            "above_fraction": float(np.mean(y > surface))}
+            "above_fraction": float(np.mean(y > surface)),
+            # the cut per independent depth sample (span / the batch means' effective count): how far
+            # the depth stays correlated, against the settle rule's window and the cut
+            "doc_correlation_m": float((x[-1] - x[0]) / doc.n_eff) if doc.n_eff > 0 else math.nan}
 
 
 # ---- babatunde-study (seed 5.3.2, 6.4: Table 5-2, Figs 5.12-5.17, 6.16-6.17) ---------------------
@@ -516,18 +521,20 @@ def window_fj_wob(folder: pathlib.Path) -> str:
     x_hi = cut - 0.006  # the demo's study.margin
     lines += ["", f"Every run's whole cut from {ENTRY * 1e3:.0f} to {x_hi * 1e3:.0f} mm, steady or not (`whole_cut`): the "
               f"Appendix C depth of cut from the cutter's tip and the rock removed per metre of cut (d removed_area / dx), "
-              f"each ± its batch-means 95 % half-width, and the shares of samples with the cutter touching rock and "
-              f"with its tip above the surface (a cutter thrown off the rock):", "",
-              "| WOB (kN/m) | seed | steady window | DOC from the tip (mm) | removed depth (mm) | contact | tip above the surface |",
-              "|---|---|---|---|---|---|---|"]
+              f"each ± its batch-means 95 % half-width, the shares of samples with the cutter touching rock and "
+              f"with its tip above the surface (a cutter thrown off the rock), and the length of cut per independent "
+              f"depth sample (the span over the batch means' effective count):", "",
+              "| WOB (kN/m) | seed | steady window | DOC from the tip (mm) | removed depth (mm) | contact | tip above the surface | DOC correlated over (mm) |",
+              "|---|---|---|---|---|---|---|---|"]
     for r in runs.sort_values(["wob_N_per_m", "seed"]).itertuples():
         c = whole_cut(folder, r.run, x_hi)
         if c is None:
-            lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | - | - | - | - |")
+            lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | - | - | - | - | - |")
             continue
         lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | "
                      f"{c['doc_m'] * 1e3:.3g} ± {c['doc_ci95'] * 1e3:.2g} | {c['removed_depth_m'] * 1e3:.3g} ± "
-                     f"{c['removed_ci95'] * 1e3:.2g} | {c['contact_fraction']:.2f} | {c['above_fraction']:.2f} |")
+                     f"{c['removed_ci95'] * 1e3:.2g} | {c['contact_fraction']:.2f} | {c['above_fraction']:.2f} | "
+                     f"{c['doc_correlation_m'] * 1e3:.3g} |")
     failed = runs[runs["state"] != "done"]
     if len(failed):
         lines += ["", "Runs with no steady window or not finished:", ""]

@@ -524,7 +524,6 @@ class Calibration:
         are scaled (UCS aimed at its target x sqrt(r)): the search stops within twice the single
         aim, each property then within the aim (this halves the trials where the ratio is noisy)."""
         aim = self.plan.aim * self.plan.tolerance
-        ok = lambda r: abs(math.exp(r) - 1) <= aim
         ok_ratio = lambda r: abs(r) <= 2 * math.log1p(aim)
         last = {}
         if self.plan.flat_joint_ucs_knob == "joint_friction":
@@ -565,8 +564,11 @@ class Calibration:
             r = ratio_residual(x)  # reused: tested in the search
         base = _with(self.micro, **knob(x))
         u_aim = u_t * math.exp(r / 2)
+        # UCS within this of u_aim keeps both UCS (r/2 + it) and T (-r/2 + it) within the aim
+        room = max(0.0, math.log1p(aim) - abs(r) / 2)
+        ok_split = lambda q: abs(q) <= room
         r_base = math.log(self.ucs("ucs", base)["ucs_Pa"] / u_aim)  # reused
-        self.micro = base if ok(r_base) else self._scale_strengths_to_ucs(base, r_base, u_aim, ok)
+        self.micro = base if ok_split(r_base) else self._scale_strengths_to_ucs(base, r_base, u_aim, ok_split)
         if self.plan.flat_joint_ucs_knob == "joint_friction":
             self.findings.append("the joint friction was the UCS/T knob, so the friction angle (its knob too) is not searched")
 

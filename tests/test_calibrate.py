@@ -232,3 +232,45 @@ def test_a_test_averaged_over_two_specimens_is_their_mean_and_costs_two(tmp_path
     assert each[0].metrics["ucs_Pa"] != each[1].metrics["ucs_Pa"]  # two packings, not one twice
     cal.ucs("ucs", cal.micro)
     assert cal.tests == 2 and cal.reused == 2
+
+
+def _analytic_calibration(tmp_path, ucs_of, knob):
+    """A Calibration whose UCS and tension tests are closed-form laws of the micro-parameters (the
+    UCS/T step's bookkeeping alone; the engine's tests are the ones above and tests/materials)."""
+    from dempipe.calibrate import Calibration
+
+    class Analytic(Calibration):
+        def ucs(self, step, micro, strong=False):
+            return {"ucs_Pa": ucs_of(micro)}
+
+        def tension(self, step, micro):
+            return {"tensile_strength_Pa": micro.tensile_strength / 2}
+
+    plan = make_plan(flat_joint_ucs_knob=knob, steps=("tensile", "ucs"), tolerance=0.05)
+    cal = Analytic(load_material("weak1-fj"), plan, tmp_path, RunOptions(runs_dir=tmp_path), echo=lambda s: None)
+    cal.micro.tensile_strength = 2 * cal.targets["tensile"]  # T on its target
+    return cal
+
+
+def test_the_joint_friction_knob_finds_the_ucs_over_t_then_scales_the_strengths(tmp_path):
+    # UCS/T = 20 sqrt(mu_j): the target 10 at mu_j = 0.25, from weak1-fj's 1.61
+    cal = _analytic_calibration(tmp_path, lambda m: 10 * m.tensile_strength * math.sqrt(m.friction), "joint_friction")
+    u_t, t_t = cal.targets["ucs"], cal.targets["tensile"]
+    cal._step_ucs_flat_joint(u_t, t_t)
+    u, t = 10 * cal.micro.tensile_strength * math.sqrt(cal.micro.friction), cal.micro.tensile_strength / 2
+    aim = cal.plan.aim * cal.plan.tolerance
+    assert abs(u / u_t - 1) <= aim and abs(t / t_t - 1) <= aim, (u / u_t, t / t_t)
+    assert cal.micro.friction == pytest.approx(0.25, rel=0.1)
+    assert any("joint friction was the UCS/T knob" in f for f in cal.findings)
+
+
+def test_a_ucs_over_t_miss_is_split_between_ucs_and_t(tmp_path):
+    # UCS/T stuck 3 % above its target whatever the knob: within twice the aim, so the strengths are
+    # scaled to the UCS's target x sqrt(1.03) and each property misses by half (+1.5 %, -1.5 %) where
+    # scaling to the UCS alone left T 3 % off, outside the aim of 2.5 %
+    cal = _analytic_calibration(tmp_path, lambda m: 5.15 * m.tensile_strength, "bonded_fraction")
+    u_t, t_t = cal.targets["ucs"], cal.targets["tensile"]
+    cal._step_ucs_flat_joint(u_t, t_t)
+    u, t = 5.15 * cal.micro.tensile_strength, cal.micro.tensile_strength / 2
+    assert u / u_t - 1 == pytest.approx(math.sqrt(1.03) - 1, abs=0.005)
+    assert t / t_t - 1 == pytest.approx(1 / math.sqrt(1.03) - 1, abs=0.005)
