@@ -106,8 +106,8 @@ def main(folders: list[pathlib.Path]) -> str:
     longest = max(cuts)
     lines += ["", f"No number of cores brings the design below its longest cut ({human(longest)} at vx "
               f"{min(p['vx'] for p in points):g} m/s, {human(longest * WINDOW_MM / 250.0)} windowed): below it only "
-              "MPI ranks within a run help (LAMMPS's domain decomposition; its scaling on this deck is issue 16 "
-              "item 7, not measured yet)."]
+              "MPI ranks within a run help (LAMMPS's domain decomposition: the windowed cut's scaling, measured and "
+              "projected, is benchmarks/window-scaling.md)."]
     return "\n".join(lines) + "\n"
 
 

@@ -134,19 +134,37 @@ def _run_replicates(scenario, set_, n, jobs, opts, oversubscribe, quiet, no_figu
 def render(scenario: str = typer.Argument(..., help="built-in scenario name or a scenario file"),
            out: Path = typer.Option(..., "--out", help="folder for the deck"),
            set_: List[str] = typer.Option([], "--set", help=SET_HELP),
-           templates: Optional[Path] = typer.Option(None, "--templates", help=TEMPLATES_HELP)):
-    """Write the deck(s) only, runnable by the wheel's bare `lmp -in in.lammps`."""
+           templates: Optional[Path] = typer.Option(None, "--templates", help=TEMPLATES_HELP),
+           inputs: bool = typer.Option(False, "--inputs", help="also run (or reuse from the cache) what the deck "
+                                       "stands on, the specimen, and write the files the deck reads into --out"),
+           np: int = typer.Option(1, "--np", help="--inputs: MPI ranks for the specimen, if it is not cached"),
+           cache_dir: Optional[Path] = typer.Option(None, "--cache-dir", help="--inputs: specimen cache (default "
+                                                    "~/.cache/dempipe or $DEMPIPE_CACHE)")):
+    """Write the deck(s) only, runnable by the wheel's bare `lmp -in in.lammps`; with --inputs, also
+    the files they read (specimen.restart; a window cut's tile), so the folder runs as it is."""
     from .paths import writable_dir
-    from .runs import resolve, write_inputs
+    from .runs import resolve, run_inputs, write_inputs
+    from .scenes import RunOptions
 
     try:
         res = resolve(scenario, set_, templates)
         out = writable_dir(out, "--out")
+        if np < 1:
+            raise InputError(f"--np {np}: the MPI ranks must be a whole number of at least 1")
     except InputError as exc:
         _fail(exc)
     write_inputs(out, res)
-    for name, why in res.prepared.extra.get("needs", {}).items():
-        typer.echo(f"note: the deck reads {name} from its folder: {why}", err=True)
+    if inputs:
+        try:
+            staged = res.scene.stage_inputs(out, res.scenario, run_inputs(
+                res, RunOptions(ranks=np, cache_dir=cache_dir, templates=templates, progress=sys.stderr.isatty())))
+        except (InputError, SimulationError) as exc:
+            _fail(exc)
+        for name in staged:
+            typer.echo(f"note: wrote {name}, which the deck reads", err=True)
+    else:
+        for name, why in res.prepared.extra.get("needs", {}).items():
+            typer.echo(f"note: the deck reads {name} from its folder: {why} (or render with --inputs)", err=True)
     for name in res.prepared.decks:
         typer.echo(str(out / name))
 

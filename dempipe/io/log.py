@@ -7,6 +7,7 @@
     log.runs[0].thermo          # DataFrame, the columns of that run's thermo_style (Step, Atoms, ...)
     log.runs[-1].loop_time_s    # "Loop time of ..." (None while the run is going or was cut off)
     log.runs[-1].breakdown      # {"Pair": s, "Neigh": s, "Comm": s, "Output": s, ...}, avg over ranks
+    log.runs[-1].nlocal         # (ave, max, min) atoms a rank owns at the run's end ("Nlocal:")
     log.thermo                  # all runs' rows in one DataFrame, a `run` column first
     log.warnings, log.errors    # the text of each WARNING / ERROR line, in order
     log.joint_lambda            # dem/flatjoint's `lambda max` reports: joints, mean_lambda, reduced
@@ -41,6 +42,7 @@ from ._files import Lines, floats, garbled, is_number, read_lines, unique_names
 # thermo keywords LAMMPS prints as integers
 INTEGER_KEYWORDS = frozenset({"Step", "Elapsed", "Elaplong", "Atoms", "Bonds", "Angles", "Dihedrals",
                               "Impropers", "Nbuild", "Ndanger"})
+_NLOCAL = re.compile(r"^Nlocal:\s+(\S+) ave\s+(\S+) max\s+(\S+) min")
 _LOOP = re.compile(r"Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 _MEMORY = ("Per MPI rank memory allocation", "Memory usage per processor")  # since 2017; before
 _MBYTES = re.compile(r"=\s*(.*?)\s*Mbytes")
@@ -66,6 +68,9 @@ class Run:
     line: int = 0  # the log line of the thermo header
     breakdown: dict[str, float] = field(default_factory=dict)  # "MPI task timing breakdown", avg s
     memory_mb: Optional[float] = None  # "Per MPI rank memory allocation": the largest rank's, Mbytes
+    # "Nlocal:" after the breakdown: the atoms a rank owns at the run's end, (ave, max, min); max /
+    # ave is the run's load imbalance in atoms
+    nlocal: Optional[tuple[float, float, float]] = None
     @property
     def complete(self) -> bool:
         return self.loop_time_s is not None
@@ -154,6 +159,9 @@ def read_log(path: str | Path) -> Log:
                 log.runs[-1].breakdown[m.group(1)] = float(m.group(2))
             except ValueError:
                 pass
+            continue
+        if log.runs and (m := _NLOCAL.match(text)):
+            log.runs[-1].nlocal = (float(m.group(1)), float(m.group(2)), float(m.group(3)))
             continue
         if m := _WALL.match(text):
             log.wall_time_s = int(m.group(1)) * 3600 + int(m.group(2)) * 60 + int(m.group(3))

@@ -61,6 +61,12 @@ class Scene:
         so data flows one way (scenario -> deck -> LAMMPS -> files)."""
         return {}
 
+    def stage_inputs(self, run_dir: Path, scenario, inputs: dict) -> list[str]:
+        """Write into run_dir the files its deck(s) read from the runs `depends_on` names (`inputs`:
+        name -> dempipe.runs.Run), and return their names: what `execute` does before the engine
+        starts, and what `dempipe render --inputs` does for a deck the bare `lmp` will run."""
+        return []
+
     def execute(self, run_dir: Path, scenario, material, prepared: Prepared, options: RunOptions,
                 inputs: dict) -> dict:
         """Run the deck(s) in run_dir, then `analyze`; add what only the run knows (ranks, time).

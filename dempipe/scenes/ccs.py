@@ -68,10 +68,14 @@ class CcsScene(Scene):
     def depends_on(self, sc) -> dict:
         return {"specimen": specimen_of(sc)}
 
+    def stage_inputs(self, run_dir: Path, sc, inputs: dict) -> list[str]:
+        shutil.copy2(inputs["specimen"].path / "specimen.restart", run_dir / "specimen.restart")
+        return ["specimen.restart"]
+
     def execute(self, run_dir: Path, sc, material, prepared: Prepared, options: RunOptions, inputs: dict) -> dict:
         t0 = time.time()
-        restart, spec_metrics = inputs["specimen"].path / "specimen.restart", inputs["specimen"].metrics
-        shutil.copy2(restart, run_dir / "specimen.restart")
+        spec_metrics = inputs["specimen"].metrics
+        self.stage_inputs(run_dir, sc, inputs)
         for k, ctx in enumerate(prepared.extra["contexts"]):
             name = label_of(k)
             done = engine.run_deck(run_dir, f"in.{name}.lammps", prepared.styles, options.ranks,

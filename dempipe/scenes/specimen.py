@@ -84,11 +84,18 @@ class OnSpecimen(Scene):
     def before_run(self, run_dir: Path, sc, restart: Path) -> None:
         """Checks of the specimen before the deck runs (none by default)."""
 
+    def stage_inputs(self, run_dir: Path, sc, inputs: dict) -> list[str]:
+        before = {p.name: p.stat().st_mtime_ns for p in run_dir.iterdir()}
+        restart = inputs["specimen"].path / "specimen.restart"
+        shutil.copy2(restart, run_dir / "specimen.restart")
+        self.before_run(run_dir, sc, restart)  # which may write more (the window's tile, a data file)
+        return sorted({"specimen.restart"} | {p.name for p in run_dir.iterdir()
+                                              if before.get(p.name) != p.stat().st_mtime_ns})
+
     def execute(self, run_dir: Path, sc, material, prepared: Prepared, options: RunOptions, inputs: dict) -> dict:
         t0 = time.time()
-        restart, spec_metrics = inputs["specimen"].path / "specimen.restart", inputs["specimen"].metrics
-        shutil.copy2(restart, run_dir / "specimen.restart")
-        self.before_run(run_dir, sc, restart)
+        spec_metrics = inputs["specimen"].metrics
+        self.stage_inputs(run_dir, sc, inputs)
         done = engine.run_deck(run_dir, prepared.main, prepared.styles, options.ranks,
                                progress=options.progress, label=self.name,
                                timeout_s=options.deck_limit())

@@ -21,6 +21,8 @@ def test_two_runs_with_a_changed_thermo_style(lammps_outputs):
     assert second.loop_time_s > 0 and second.steps == 100
     assert set(second.breakdown) >= {"Pair", "Neigh", "Comm", "Output", "Modify", "Other"}
     assert sum(second.breakdown.values()) == pytest.approx(second.loop_time_s, rel=0.05, abs=1e-4)
+    ave, most, least = first.nlocal  # the atoms each of the 2 ranks owns: they add up to the run's
+    assert ave * first.procs == pytest.approx(first.atoms) and least <= ave <= most
     # the log agrees with the dumps: atoms after deletion and loss, time = step x 1e-3 s
     frames = {f.timestep: f for f in read_dump(lammps_outputs.text)}
     assert second.atoms == second.thermo["Atoms"].iloc[-1] == len(frames[200].atoms)

@@ -3,6 +3,9 @@ the real engine over a window of 5 tiles, each the test rock's periodic specimen
 0.6 mm disks, 30 mm of cut over a 25 mm window; and the window's inputs refused before anything
 runs."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -78,6 +81,18 @@ def test_a_cut_longer_than_its_window(tmp_path, cache_dir):
     for force in ("fx", "fy"):
         sig = seam_signature(series["x"], series[force], seams, 1e-3)
         assert not sig.resolved, (force, sig)
+    # `dempipe render --inputs` (a bare `lmp`'s folder, docs/cluster.md) stages the very decks and
+    # files this run had: the specimen from the cache, the tile, its seam and sizes
+    out = tmp_path / "rendered"
+    res = subprocess.run([sys.executable, "-m", "dempipe.cli", "render", "cutting-demo", "--out", str(out),
+                          "--inputs", "--cache-dir", str(cache_dir), *sum((["--set", s] for s in SMALL_CUT + WINDOW), [])],
+                         capture_output=True, text=True, cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    staged = ("specimen.restart", "tile.data", "window_seam.lammps", "window_tile.lammps")
+    for name in staged:
+        assert f"wrote {name}" in res.stderr
+    for name in (*staged, "in.lammps", "window_advance.lammps"):
+        assert (out / name).read_bytes() == (folder / name).read_bytes(), name
 
 
 @pytest.mark.engine
