@@ -117,3 +117,26 @@ def test_the_bottom_hole_pressure_follows_the_window(tmp_path, cache_dir):
     # before the cut, between two closed walls, the sideways load is p x the difference of the rock's
     # heights at the two walls (the gaps beside them sealed): under one max diameter (1 mm here)
     assert abs(series["pressure_load_x"].iloc[0]) < p * 1e-3
+
+
+@pytest.mark.engine
+def test_a_window_cut_on_two_ranks(tmp_path, cache_dir):
+    """The window on 2 MPI ranks in force mode (issue 16 item 7): the rigid cutter made again at each
+    advance before the domains' `fix balance` (LAMMPS refuses a rigid fix after a fix that changes
+    the domains), the domains cut to the rock: the box spans the whole cut, so without balancing one
+    rank would own most of the disks (max / ave 1.58 on this cut, measured while building it)."""
+    from dempipe.io.log import read_log
+    from dempipe.errors import SimulationError
+
+    try:
+        folder = execute("cutting-demo", SMALL_CUT + WINDOW,
+                         RunOptions(ranks=2, runs_dir=tmp_path, cache_dir=cache_dir)).path
+    except SimulationError as exc:  # no steady window in 35 mm of this coarse rock is not this test's concern
+        assert "no drilling metrics" in str(exc) or "not steady" in str(exc), exc
+        folder = exc.run_dir
+    assert (folder / "cutting_end.json").exists()
+    assert len(pd.read_csv(folder / "window_log.txt", sep=r"\s+")) >= 2  # it advanced, twice at least
+    chunks = [r for r in read_log(folder / "log.lammps").runs if r.complete and r.steps > 0 and r.procs == 2]
+    imbalance = np.mean([r.nlocal[1] / r.nlocal[0] for r in chunks])
+    # `fix balance` re-cuts the domains when max / ave passes 1.1 (its threshold), at each window check
+    assert len(chunks) > 100 and imbalance <= 1.1, imbalance
