@@ -123,10 +123,12 @@ def main() -> None:
         most = int(window_m / cutoff)
         rows = ["| ranks | disks a rank | per step (ms) | speed-up | efficiency | comm share | whole cut (250 mm, "
                 f"{whole:,} steps) |", "|---|---|---|---|---|---|---|"]
+        hours_at = {}
         for p in PROJECT:
             if p > most:
                 break
             tp = work_s if p == 1 else work_s / p * imb + comm2 * (1 if p == 2 else 2)
+            hours_at[p] = whole * tp / 3600
             comm_share = 0.0 if p == 1 else comm2 * (1 if p == 2 else 2) / tp
             hours = whole * tp / 3600
             rows.append(f"| {p} | {a['atoms'] / p:,.0f} | {1e3 * tp:.3f} | {work_s / tp:.2f} | {work_s / tp / p:.2f} "
@@ -134,6 +136,12 @@ def main() -> None:
         model = (f"\nProjected (the model of the script's docstring: 1-rank work {1e3 * work_s:.3f} ms a step, "
                  f"2-rank exchange {1e3 * comm2:.3f} ms a step, imbalance {imb:.3f}; slabs of the {1e3 * window_m:.0f} mm "
                  f"window wider than the {1e3 * cutoff:.2f} mm ghost cutoff up to {most} ranks):\n\n" + "\n".join(rows) + "\n")
+        # issue 16 item 5: the chapter 4 cut in 3 hours, on this machine's 2 ranks or how many
+        enough = [p for p, h in hours_at.items() if h <= 3.0]
+        measured_h = whole * b["loop_s"] / b["steps"] / 3600
+        model += (f"\nThe whole chapter 4 cut at the 2-rank rate measured above: {measured_h:.1f} h on this machine"
+                  + (f"; 3 hours by the model at {enough[0]} ranks" if enough else
+                     f"; 3 hours is out of the model's reach up to {max(hours_at)} ranks") + ".\n")
 
     command = " ".join(["python benchmarks/window_scaling.py"] + sys.argv[1:])
     sys.stdout.write(
