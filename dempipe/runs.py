@@ -381,6 +381,13 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
                              f"(the damaged folder is kept aside)")
         if why is not None:
             status = dict(status, state="damaged")
+    if status["state"] == "failed" and status.get("verdict") and not options.force and \
+            status.get("analysis") == analysis_digest() and _decks_ended(run_dir, res):
+        # its decks ran to their end and the analysis refused what they wrote (no steady window, a
+        # cutter above the rock): a result of this deck, which a second run would only repeat (the
+        # runs are deterministic); a sweep or replicates resumed give it again as it was
+        run.messages.append(f"reusing the failed run {run_dir}: its decks ran to their end (use --force to run it again)")
+        raise SimulationError(str(status.get("reason", "failed")), run_dir=run_dir)
     if run_dir.exists():
         stem = f"{run_dir.name}.attempt-{time.strftime('%Y%m%dT%H%M%S')}"
         aside, n = run_dir.with_name(f"{stem}-{status['state']}"), 1
@@ -405,7 +412,10 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
         write_status(run_dir, "failed", reason=reason, wall_time_s=time.time() - t0)
         raise SimulationError(reason, run_dir=run_dir) from None
     except SimulationError as exc:
-        write_status(run_dir, "failed", reason=str(exc), wall_time_s=time.time() - t0)
+        # a verdict when every deck ran to its end (the analysis refused the result), so that the same
+        # analysis need not run the decks again; a deck stopped, crashed or timed out is no verdict
+        verdict = {"verdict": True, "analysis": analysis_digest()} if _decks_ended(run_dir, res) else {}
+        write_status(run_dir, "failed", reason=str(exc), wall_time_s=time.time() - t0, **verdict)
         exc.run_dir = run_dir
         raise
     except KeyboardInterrupt:
@@ -415,6 +425,13 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
         write_status(run_dir, "failed", reason=f"internal error: {exc!r}", wall_time_s=time.time() - t0)
         raise
     return run
+
+
+def _decks_ended(run_dir: Path, res: Resolved) -> bool:
+    """Every deck of the run ran to its end: the files its decks write last exist (a scene with
+    none, whose end cannot be told, never has a verdict)."""
+    ends = res.scene.end_files(res.prepared)
+    return bool(ends) and all((run_dir / name).exists() for name in ends)
 
 
 def _reanalyse_reused(run: Run, res: Resolved) -> None:

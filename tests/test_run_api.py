@@ -58,3 +58,31 @@ def test_the_progress_bar_reads_the_run_and_its_steps_from_a_real_log(tmp_path):
     # the second `run`, its 500 steps all done
     assert follower.runs_seen == 2 and task.description == "test: run 2"
     assert task.total == 500 and task.completed == 500
+
+
+@pytest.mark.engine
+def test_a_run_whose_decks_ended_but_whose_analysis_refused_it_is_given_again_not_run_again(tmp_path, cache_dir):
+    """A verdict (issue 17 item 2: a resumed sweep recomputes nothing): the deck ran to its end and
+    the analysis refused what it wrote, here a specimen whose statistics file says it holds no
+    disks (a template override rewrites it after the real one). The same run again raises the same
+    error from the folder without running the deck; --force runs it again."""
+    from dempipe.errors import SimulationError
+
+    mine = tmp_path / "templates"
+    mine.mkdir()
+    original = (package_templates() / "specimen.lammps.j2").read_text()
+    (mine / "specimen.lammps.j2").write_text(
+        original + '\nprint """{"disks": 0, "bonds_installed": 0}""" file specimen_stats.json screen no\n')
+    with pytest.raises(SimulationError, match="specimen has 0 disks") as first:
+        dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, templates=mine, **TINY)
+    folder = first.value.run_dir
+    status = json.loads((folder / "status.json").read_text())
+    assert status["state"] == "failed" and status["verdict"] is True
+    log_time = (folder / "log.lammps").stat().st_mtime_ns
+    with pytest.raises(SimulationError) as again:
+        dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, templates=mine, **TINY)
+    assert str(again.value) == str(first.value) and again.value.run_dir == folder
+    assert (folder / "log.lammps").stat().st_mtime_ns == log_time and not list(folder.parent.glob("*.attempt-*"))
+    with pytest.raises(SimulationError, match="specimen has 0 disks"):
+        dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, templates=mine, force=True, **TINY)
+    assert len(list(folder.parent.glob(f"{folder.name}.attempt-*-failed"))) == 1
