@@ -381,13 +381,8 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
                              f"(the damaged folder is kept aside)")
         if why is not None:
             status = dict(status, state="damaged")
-    if status["state"] == "failed" and status.get("verdict") and not options.force and \
-            status.get("analysis") == analysis_digest() and _decks_ended(run_dir, res):
-        # its decks ran to their end and the analysis refused what they wrote (no steady window, a
-        # cutter above the rock): a result of this deck, which a second run would only repeat (the
-        # runs are deterministic); a sweep or replicates resumed give it again as it was
-        run.messages.append(f"reusing the failed run {run_dir}: its decks ran to their end (use --force to run it again)")
-        raise SimulationError(str(status.get("reason", "failed")), run_dir=run_dir)
+    if status["state"] == "failed" and not options.force and _decks_ended(run_dir, res):
+        _verdict_again(run, res, status)  # raises the verdict, or returns: the analysis now accepts it
     if run_dir.exists():
         stem = f"{run_dir.name}.attempt-{time.strftime('%Y%m%dT%H%M%S')}"
         aside, n = run_dir.with_name(f"{stem}-{status['state']}"), 1
@@ -425,6 +420,31 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
         write_status(run_dir, "failed", reason=f"internal error: {exc!r}", wall_time_s=time.time() - t0)
         raise
     return run
+
+
+def _verdict_again(run: Run, res: Resolved, status: dict) -> None:
+    """A failed run whose decks ran to their end: the analysis refused what they wrote (no steady
+    window, a cutter above the rock), a result of the deck that a second run would only repeat (the
+    runs are deterministic). Its verdict is given again from the folder, as the same analysis gave
+    it (`verdict` and the analysis's digest in its status), or from today's analysis of its files
+    (a folder failed before verdicts were recorded, or analysed by another dempipe/analysis): a
+    resumed sweep or replicates give the row as it was. Returns when today's analysis accepts the
+    files: the run is then run again, as any failed run."""
+    run_dir = run.path
+    note = f"reusing the failed run {run_dir}: its decks ran to their end (use --force to run it again)"
+    if status.get("verdict") and status.get("analysis") == analysis_digest():
+        run.messages.append(note)
+        raise SimulationError(str(status.get("reason", "failed")), run_dir=run_dir)
+    try:
+        res.scene.analyze(run_dir, res.scenario, res.material, res.prepared)
+    except SimulationError as exc:
+        kept = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
+        write_status(run_dir, "failed", **dict(kept, reason=str(exc), verdict=True, analysis=analysis_digest()))
+        run.messages.append(note)
+        exc.run_dir = run_dir
+        raise
+    except (OSError, ValueError, KeyError):  # files the analysis cannot read: not a verdict, run it again
+        return
 
 
 def _decks_ended(run_dir: Path, res: Resolved) -> bool:

@@ -83,6 +83,13 @@ def test_a_run_whose_decks_ended_but_whose_analysis_refused_it_is_given_again_no
         dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, templates=mine, **TINY)
     assert str(again.value) == str(first.value) and again.value.run_dir == folder
     assert (folder / "log.lammps").stat().st_mtime_ns == log_time and not list(folder.parent.glob("*.attempt-*"))
+    # a folder failed before verdicts were recorded (no `verdict` in its status): today's analysis of
+    # its files gives the verdict, again without running the deck, and records it
+    (folder / "status.json").write_text(json.dumps({k: v for k, v in status.items() if k not in ("verdict", "analysis")}))
+    with pytest.raises(SimulationError) as legacy:
+        dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, templates=mine, **TINY)
+    assert str(legacy.value) == str(first.value) and (folder / "log.lammps").stat().st_mtime_ns == log_time
+    assert json.loads((folder / "status.json").read_text())["verdict"] is True
     with pytest.raises(SimulationError, match="specimen has 0 disks"):
         dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, templates=mine, force=True, **TINY)
     assert len(list(folder.parent.glob(f"{folder.name}.attempt-*-failed"))) == 1
