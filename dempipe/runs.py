@@ -381,6 +381,8 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
                              f"(the damaged folder is kept aside)")
         if why is not None:
             status = dict(status, state="damaged")
+    if status["state"] == "failed" and not options.force and _decks_ended(run_dir, res):
+        _verdict_again(run, res, status)  # raises the verdict, or returns: the analysis now accepts it
     if run_dir.exists():
         stem = f"{run_dir.name}.attempt-{time.strftime('%Y%m%dT%H%M%S')}"
         aside, n = run_dir.with_name(f"{stem}-{status['state']}"), 1
@@ -405,7 +407,10 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
         write_status(run_dir, "failed", reason=reason, wall_time_s=time.time() - t0)
         raise SimulationError(reason, run_dir=run_dir) from None
     except SimulationError as exc:
-        write_status(run_dir, "failed", reason=str(exc), wall_time_s=time.time() - t0)
+        # a verdict when every deck ran to its end (the analysis refused the result), so that the same
+        # analysis need not run the decks again; a deck stopped, crashed or timed out is no verdict
+        verdict = {"verdict": True, "analysis": analysis_digest()} if _decks_ended(run_dir, res) else {}
+        write_status(run_dir, "failed", reason=str(exc), wall_time_s=time.time() - t0, **verdict)
         exc.run_dir = run_dir
         raise
     except KeyboardInterrupt:
@@ -415,6 +420,38 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
         write_status(run_dir, "failed", reason=f"internal error: {exc!r}", wall_time_s=time.time() - t0)
         raise
     return run
+
+
+def _verdict_again(run: Run, res: Resolved, status: dict) -> None:
+    """A failed run whose decks ran to their end: the analysis refused what they wrote (no steady
+    window, a cutter above the rock), a result of the deck that a second run would only repeat (the
+    runs are deterministic). Its verdict is given again from the folder, as the same analysis gave
+    it (`verdict` and the analysis's digest in its status), or from today's analysis of its files
+    (a folder failed before verdicts were recorded, or analysed by another dempipe/analysis): a
+    resumed sweep or replicates give the row as it was. Returns when today's analysis accepts the
+    files: the run is then run again, as any failed run."""
+    run_dir = run.path
+    note = f"reusing the failed run {run_dir}: its decks ran to their end (use --force to run it again)"
+    if status.get("verdict") and status.get("analysis") == analysis_digest():
+        run.messages.append(note)
+        raise SimulationError(str(status.get("reason", "failed")), run_dir=run_dir)
+    try:
+        res.scene.analyze(run_dir, res.scenario, res.material, res.prepared)
+    except SimulationError as exc:
+        kept = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
+        write_status(run_dir, "failed", **dict(kept, reason=str(exc), verdict=True, analysis=analysis_digest()))
+        run.messages.append(note)
+        exc.run_dir = run_dir
+        raise
+    except (OSError, ValueError, KeyError):  # files the analysis cannot read: not a verdict, run it again
+        return
+
+
+def _decks_ended(run_dir: Path, res: Resolved) -> bool:
+    """Every deck of the run ran to its end: the files its decks write last exist (a scene with
+    none, whose end cannot be told, never has a verdict)."""
+    ends = res.scene.end_files(res.prepared)
+    return bool(ends) and all((run_dir / name).exists() for name in ends)
 
 
 def _reanalyse_reused(run: Run, res: Resolved) -> None:
