@@ -6,6 +6,7 @@
     python benchmarks/seed_studies.py maurer-study SWEEP_FOLDER > benchmarks/maurer-study.md
     python benchmarks/seed_studies.py window-fj-wob SWEEP_FOLDER > benchmarks/window-fj-wob.md
     python benchmarks/seed_studies.py babatunde-study SWEEP_FOLDER > benchmarks/babatunde-study.md
+    python benchmarks/seed_studies.py maurer-fj-study SWEEP_FOLDER > benchmarks/maurer-fj-study.md
 
 SWEEP_FOLDER: a finished `dempipe study sweep NAME ...` (its sweep.csv, runs.csv and study.toml).
 Every level's numbers stand on the replicates that found a steady window (runs.csv, state done):
@@ -14,7 +15,7 @@ levels carries the interval of the two means' standard errors combined (first or
 pooled degrees of freedom. The cleaning study also draws the seed's Figures 5.5 and 5.6 from every
 replicate whose deck ran to its end (a cut with no steady window still has its series), beside
 the markdown: cleaning-study.png in the folder of the markdown's path given by --figure. The two
-flat-joint studies through the moving window (window-fj-wob, babatunde-study) also measure every
+flat-joint studies through the moving window (window-fj-wob, babatunde-study, maurer-fj-study) also measure every
 run's whole cut past its entry, steady or not (`whole_cut`): a flat-joint cut is often intermittent."""
 from __future__ import annotations
 
@@ -381,6 +382,10 @@ def whole_cut(folder: pathlib.Path, run: str, x_hi: float):
             "rop_ci95": drilling.m_per_s_to_m_per_h(doc.half_width / span),
             "doc_m": doc.value, "doc_ci95": doc.half_width,
             "removed_depth_m": removed.value, "removed_ci95": removed.half_width,
+            # Appendix C's form on the rock removed instead of the tip's depth (the depth removed over
+            # the time): never negative when a chip throws the cutter above the surface
+            "rop_removed_m_per_h": drilling.m_per_s_to_m_per_h(removed.value / span),
+            "rop_removed_ci95": drilling.m_per_s_to_m_per_h(removed.half_width / span),
             "contact_fraction": float(np.mean(np.hypot(reg["fx"], reg["fy"]) > 0)),
             "above_fraction": float(np.mean(y > surface)),
             # the cut per independent depth sample (span / the batch means' effective count): how far
@@ -557,6 +562,96 @@ def window_fj_wob(folder: pathlib.Path) -> str:
     return "\n".join(lines) + "\n"
 
 
+# ---- maurer-fj-study (seed 6.5, Figs 6.21-6.25: the flat-joint concretes; Weak1 against Weak2) ------
+
+def maurer_fj_study(folder: pathlib.Path) -> str:
+    """ROP per rock and WOB from every run's whole cut past its entry (`whole_cut`), Weak1 against
+    Weak2 at each WOB (Fig. 6.24), and Maurer's exponents fitted on the ROP of the rock removed (the
+    tip's ROP is negative where a chip throws the cutter above the surface: no logarithm)."""
+    import warnings
+
+    from dempipe.analysis.maurer import maurer_fit
+    from dempipe.components.material import load_material
+
+    spec = tomllib.loads((folder / "study.toml").read_text())
+    sets = dict(o.split("=", 1) for o in spec.get("set", []))
+    x_hi = float(sets["window.cut_length"]) - 0.006  # the demo's study.margin
+    runs = pd.read_csv(folder / "runs.csv")
+    rocks = list(dict.fromkeys(runs["material"]))
+    ucs = {m: load_material(m).targets.ucs for m in rocks}
+    cuts = {r.run: whole_cut(folder, r.run, x_hi) for r in runs.itertuples()}
+    lines = header("maurer-fj-study", folder)
+    lines += [f"Every run's cut from {ENTRY * 1e3:.0f} to {x_hi * 1e3:.0f} mm, steady or not (`whole_cut`), each ± its "
+              f"batch-means 95 % half-width: ROP (tip), Appendix C from the cutter's depth of cut; ROP (removed), the "
+              f"same form on the rock removed (d removed_area / dx over the time); the shares of samples with the "
+              f"cutter touching rock and with its tip above the surface. One run a point; '-': the deck did not run "
+              f"to its end.", "",
+              "| rock | UCS target (MPa) | WOB (kN/m) | steady window | ROP, tip (m/h) | ROP, removed (m/h) | contact | tip above |",
+              "|---|---|---|---|---|---|---|---|"]
+    rows = []
+    for r in runs.sort_values(["wob_N_per_m"]).sort_values("material", key=lambda c: c.map(rocks.index), kind="stable").itertuples():
+        c = cuts.get(r.run)
+        if c is None:
+            lines.append(f"| {r.material} | {ucs[r.material] / 1e6:.3g} | {r.wob_N_per_m / 1e3:g} | "
+                         f"{'yes' if r.state == 'done' else 'no'} | - | - | - | - |")
+            continue
+        rows.append({"material": r.material, "wob": r.wob_N_per_m, "rop": c["rop_removed_m_per_h"],
+                     "h": c["rop_removed_ci95"]})
+        lines.append(f"| {r.material} | {ucs[r.material] / 1e6:.3g} | {r.wob_N_per_m / 1e3:g} | "
+                     f"{'yes' if r.state == 'done' else 'no'} | {c['rop_m_per_h']:.3g} ± {c['rop_ci95']:.2g} | "
+                     f"{c['rop_removed_m_per_h']:.3g} ± {c['rop_removed_ci95']:.2g} | {c['contact_fraction']:.2f} | "
+                     f"{c['above_fraction']:.2f} |")
+    data = pd.DataFrame(rows, columns=["material", "wob", "rop", "h"])
+    if {"weak1-fj", "weak2-fj"} <= set(rocks):
+        lines += ["", "Weak1 against Weak2 (Fig. 6.24: the same targets; the seed's Weak2 cut slower), ROP (removed), "
+                  "the difference ± the two runs' intervals in quadrature:", "",
+                  "| WOB (kN/m) | weak1-fj | weak2-fj | weak2 - weak1 | resolved |", "|---|---|---|---|---|"]
+        lower = higher = unresolved = 0
+        for w in sorted(data["wob"].unique()):
+            one, two = (data[(data["material"] == m) & (data["wob"] == w)] for m in ("weak1-fj", "weak2-fj"))
+            if len(one) != 1 or len(two) != 1:
+                lines.append(f"| {w / 1e3:g} | - | - | - | - |")
+                continue
+            (r1, h1), (r2, h2) = (float(one["rop"].iloc[0]), float(one["h"].iloc[0])), (float(two["rop"].iloc[0]), float(two["h"].iloc[0]))
+            d, hd = r2 - r1, math.hypot(h1, h2)
+            resolved = abs(d) > hd
+            lower += resolved and d < 0
+            higher += resolved and d > 0
+            unresolved += not resolved
+            lines.append(f"| {w / 1e3:g} | {r1:.3g} ± {h1:.2g} | {r2:.3g} ± {h2:.2g} | {d:+.3g} ± {hd:.2g} | "
+                         f"{'yes' if resolved else 'no'} |")
+        lines += ["", f"* Weak2 below Weak1 beyond the intervals at {lower} WOB(s), above at {higher}, not resolved at "
+                  f"{unresolved}: the seed's finding (Weak2 the slower) "
+                  + ("held at every WOB." if lower and not higher and not unresolved else
+                     "contradicted." if higher and not lower else "not shown at this grade.")]
+    lines += ["", "ln ROP = ln k + a ln WOB - b ln UCS on ROP (removed), least squares on every run whose deck ran to its "
+              "end (`dempipe.analysis.maurer.maurer_fit`, the UCS each rock's target); Maurer: a = b = 2.", "",
+              "| fit | runs | a (95 % CI) | b (95 % CI) | R^2 |", "|---|---|---|---|---|"]
+    fits = []
+    data = data[data["rop"] > 0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # an exponent a rock alone cannot identify: "- (one UCS)"
+        groups = [("all rocks", data)]
+        if "weak2-fj" in rocks:
+            groups.append(("without weak2-fj (the seed: its micro-structure off the rule)", data[data["material"] != "weak2-fj"]))
+        groups += [(f"{m} alone", data[data["material"] == m]) for m in rocks]
+        for name, sel in groups:
+            try:
+                fits.append((name, maurer_fit(sel["rop"], sel["wob"], sel["material"].map(ucs))))
+            except ValueError as exc:
+                lines.append(f"| {name} | {len(sel)} | not fitted: {exc} | | |")
+    for name, f in fits:
+        b = f"{f.b:.3g} ({f.b_ci[0]:.3g} to {f.b_ci[1]:.3g})" if np.isfinite(f.b) else "- (one UCS)"
+        lines.append(f"| {name} | {f.n_points} | {f.a:.3g} ({f.a_ci[0]:.3g} to {f.a_ci[1]:.3g}) | {b} | {f.r_squared:.3f} |")
+    lines.append("")
+    for name, f in fits[:1]:
+        for label, value, ci in (("a (WOB)", f.a, f.a_ci), ("b (UCS)", f.b, f.b_ci)):
+            if np.isfinite(value):
+                held = "holds 2" if ci[0] <= 2 <= ci[1] else f"excludes 2 ({'below' if ci[1] < 2 else 'above'})"
+                lines.append(f"* {name}, {label}: {value:.3g}, its interval {held}.")
+    return "\n".join(lines) + "\n"
+
+
 if __name__ == "__main__":
     if len(sys.argv) < 3:
         sys.exit(__doc__)
@@ -574,10 +669,12 @@ if __name__ == "__main__":
         out = babatunde_study(folder)
     elif study == "window-fj-wob":
         out = window_fj_wob(folder)
+    elif study == "maurer-fj-study":
+        out = maurer_fj_study(folder)
     elif study == "table-5-1":
         ref = pathlib.Path(sys.argv[3]) if len(sys.argv) > 3 else here.parents[1] / "shared" / "reference" / "table_5_1_loose_sand.csv"
         out = table_5_1(folder, ref)
     else:
         sys.exit(f"unknown study {study!r}; allowed: bhp-study, cleaning-study, table-5-1, maurer-study, "
-                 "window-fj-wob, babatunde-study")
+                 "window-fj-wob, babatunde-study, maurer-fj-study")
     sys.stdout.write(out)

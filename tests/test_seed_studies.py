@@ -21,7 +21,7 @@ from tests.conftest import ROCK
 from tests.scenes.test_cutting import SMALL_CUT
 
 ROOT = Path(__file__).parent.parent
-STUDIES = ["bhp-study", "cleaning-study", "table-5-1", "maurer-study", "window-fj-wob", "babatunde-study"]
+STUDIES = ["bhp-study", "cleaning-study", "table-5-1", "maurer-study", "window-fj-wob", "babatunde-study", "maurer-fj-study"]
 # the tiny cut enters from the side at 1 mm: the rock then lies ahead of the cutter's entry long
 # enough for table-5-1's 3 ms pressure ramp to end before the study region (6 mm at 1 m/s)
 TINY = SMALL_CUT + ["cutter.start_depth=1e-3"]
@@ -42,7 +42,7 @@ def tiny(name: str, folder: Path) -> Path:
     fields = {f["field"] for f in data["factors"].values()}
     # the tiny grade's values win, but for the fields the design sets (maurer-study's material)
     data["set"] = data.get("set", []) + [o for o in TINY if o.split("=", 1)[0] not in fields]
-    if name in ("window-fj-wob", "babatunde-study"):  # the window test's 35 mm cut, 5 tiles of 5 mm (later values win)
+    if name in ("window-fj-wob", "babatunde-study", "maurer-fj-study"):  # the window test's 35 mm cut, 5 tiles of 5 mm (later values win)
         from tests.scenes.test_window_cut import WINDOW
 
         # on the study's own flat-joint rock (the one test of a flat-joint rock through the window), with
@@ -87,6 +87,8 @@ def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, na
         text = module.window_fj_wob(folder)
     elif name == "babatunde-study":
         text = module.babatunde_study(folder)
+    elif name == "maurer-fj-study":
+        text = module.maurer_fj_study(folder)
     else:
         text = module.table_5_1(folder, ROOT.parent / "shared" / "reference" / "table_5_1_loose_sand.csv")
     assert text.startswith("Written by `python benchmarks/seed_studies.py") and "| " in text
@@ -126,6 +128,16 @@ def test_the_built_in_studies_are_the_seed_s_levels():
     # issue 16 item 6: >= 4 WOB levels, a cut >= 150 mm, on medium-fj, through the window
     assert len(window.points) >= 4 and all("window.enabled=true" in t.overrides for t in window.tasks)
     assert all("window.cut_length=0.15" in t.overrides and "material=medium-fj" in t.overrides for t in window.tasks)
+    fj = sweep.load("maurer-fj-study")
+    # issue 18 item 7: the four flat-joint concretes at >= 4 WOB levels, the same levels on every rock (the
+    # seed's ROP against UCS^-2 at each WOB), through the window at babatunde-study's 45 Hz low power
+    levels = {}
+    for p in fj.points:
+        levels.setdefault(p["material"], []).append(p["wob_N_per_m"])
+    assert set(levels) == {"strong-fj", "medium-fj", "weak1-fj", "weak2-fj"}
+    assert all(v == levels["medium-fj"] for v in levels.values()) and len(levels["medium-fj"]) >= 4
+    low = min(p["amplitude_m"] for p in babatunde.points if p["amplitude_m"] > 0 and p["frequency_Hz"] == 45.0)
+    assert all("window.enabled=true" in t.overrides and f"shaking.amplitude={low}" in t.overrides for t in fj.tasks)
 
 
 def test_the_sweep_command_s_help_names_every_built_in_study():
