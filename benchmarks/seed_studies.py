@@ -42,8 +42,11 @@ def header(study: str, folder: pathlib.Path, extra: str = "") -> list[str]:
     runs = pd.read_csv(folder / "runs.csv")
     done = int((runs["state"] == "done").sum())
     cmd = f"python benchmarks/seed_studies.py {study} {folder}{extra}"
+    # the study file that ran (the folder is sweep-NAME-HASH): a subset of a built-in study names itself
+    ran = "-".join(folder.name.split("-")[1:-1]) or study
+    subset = "" if ran == study else f" (a study file of its own: {spec.get('summary', '')})"
     return [f"Written by `{cmd}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
-            f"({platform.node() or 'vm'}, {os.cpu_count()} cores), from `dempipe study sweep {study}` "
+            f"({platform.node() or 'vm'}, {os.cpu_count()} cores), from `dempipe study sweep {ran}`{subset} "
             f"(scenario `{spec.get('scenario')}`, set = {spec.get('set', [])}, {spec.get('replicates', 1)} "
             f"replicates a point): {done} of {len(runs)} runs found a steady window; a run took "
             f"{runs['wall_time_s'].mean():.0f} s on average ({runs['wall_time_s'].sum() / 3600:.2f} h of runs in all).", ""]
@@ -445,12 +448,18 @@ def babatunde_study(folder: pathlib.Path) -> str:
             finite = [(n, v, hw) for n, v, hw in per_mm if np.isfinite(v)]
             if len(finite) >= 2:
                 common = max(v - hw for _, v, hw in finite) <= min(v + hw for _, v, hw in finite)
-                resolved_gain = any(abs(v) > hw for _, v, hw in finite)
-                verdicts.append(f"* {f:g} Hz, WOB {w / 1e3:g} kN/m: the gain per mm of amplitude "
-                                + ("is the same for every power within the intervals (the gain proportional to A: "
-                                   "the seed's low-WOB finding held)" if common else
-                                   "differs between powers beyond the intervals (not proportional to A)")
-                                + ("" if resolved_gain else "; but no power's gain is resolved from 0"))
+                up = [n for n, v, hw in finite if v > hw]
+                down = [n for n, v, hw in finite if v < -hw]
+                if not common:
+                    verdict = "differs between powers beyond the intervals (not proportional to A)"
+                elif up and not down:
+                    verdict = ("is the same for every power within the intervals, and resolved above 0 at "
+                               + ", ".join(up) + ": consistent with the gain proportional to A (the seed's low-WOB finding)")
+                else:
+                    verdict = ("overlaps between powers, but "
+                               + (f"the table slows the cut beyond its interval at {', '.join(down)}" if down else
+                                  "no power's gain is resolved above 0") + ": proportionality not shown")
+                verdicts.append(f"* {f:g} Hz, WOB {w / 1e3:g} kN/m: the gain per mm of amplitude " + verdict)
         lines.append("")
     lines += ["Every run's cut (the same span): whether it held a steady window (MSER-5 and the settled-DOC "
               "rule), the share of samples with the cutter touching rock and with its tip above the surface, and the "
