@@ -616,6 +616,7 @@ def maurer_fj_study(folder: pathlib.Path) -> str:
                   "the difference ± the two runs' intervals in quadrature:", "",
                   "| WOB (kN/m) | weak1-fj | weak2-fj | weak2 - weak1 | resolved |", "|---|---|---|---|---|"]
         lower = higher = unresolved = 0
+        diffs = []
         for w in sorted(data["wob"].unique()):
             one, two = (data[(data["material"] == m) & (data["wob"] == w)] for m in ("weak1-fj", "weak2-fj"))
             if len(one) != 1 or len(two) != 1:
@@ -623,6 +624,7 @@ def maurer_fj_study(folder: pathlib.Path) -> str:
                 continue
             (r1, h1), (r2, h2) = (float(one["rop"].iloc[0]), float(one["h"].iloc[0])), (float(two["rop"].iloc[0]), float(two["h"].iloc[0]))
             d, hd = r2 - r1, math.hypot(h1, h2)
+            diffs.append((d, hd))
             resolved = abs(d) > hd
             lower += resolved and d < 0
             higher += resolved and d > 0
@@ -632,7 +634,16 @@ def maurer_fj_study(folder: pathlib.Path) -> str:
         lines += ["", f"* Weak2 below Weak1 beyond the intervals at {lower} WOB(s), above at {higher}, not resolved at "
                   f"{unresolved}: the seed's finding (Weak2 the slower) "
                   + ("held at every WOB." if lower and not higher and not unresolved else
-                     "contradicted." if higher and not lower else "not shown at this grade.")]
+                     "contradicted." if higher and not lower else "not shown at each WOB alone.")]
+        if len(diffs) >= 2:
+            # over the WOB range, Fig. 6.24's reading: the mean of the differences, independent runs, so
+            # their half-widths combine in quadrature (over the count)
+            md = float(np.mean([d for d, _ in diffs]))
+            mh = math.sqrt(sum(h * h for _, h in diffs)) / len(diffs)
+            lines.append(f"* Over the {len(diffs)} WOBs, weak2 - weak1 on average: {md:+.3g} ± {mh:.2g} m/h: "
+                         + ("Weak2 the slower, resolved (the seed's finding held over the range)." if md < -mh else
+                            "Weak2 the faster, resolved (the seed's finding contradicted)." if md > mh else
+                            "not resolved from 0."))
     lines += ["", "ln ROP = ln k + a ln WOB - b ln UCS on ROP (removed), least squares on every run whose deck ran to its "
               "end (`dempipe.analysis.maurer.maurer_fit`, the UCS each rock's target); Maurer: a = b = 2.", "",
               "| fit | runs | a (95 % CI) | b (95 % CI) | R^2 |", "|---|---|---|---|---|"]

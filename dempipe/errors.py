@@ -12,10 +12,11 @@ class InputError(DempipeError):
 class SimulationError(DempipeError):
     """LAMMPS (or a check of its results) failed: CLI exit code 1, the run marked failed."""
 
-    def __init__(self, message: str, run_dir=None, log_path=None):
+    def __init__(self, message: str, run_dir=None, log_path=None, reused: bool = False):
         super().__init__(message)
         self.run_dir = run_dir
         self.log_path = log_path
+        self.reused = reused  # a verdict given again from a folder whose decks ran before: nothing ran now
 
 
 class Interrupted(SimulationError):

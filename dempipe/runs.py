@@ -434,14 +434,14 @@ def _verdict_again(run: Run, res: Resolved, status: dict) -> None:
     note = f"reusing the failed run {run_dir}: its decks ran to their end (use --force to run it again)"
     if status.get("verdict") and status.get("analysis") == analysis_digest():
         run.messages.append(note)
-        raise SimulationError(str(status.get("reason", "failed")), run_dir=run_dir)
+        raise SimulationError(str(status.get("reason", "failed")), run_dir=run_dir, reused=True)
     try:
         res.scene.analyze(run_dir, res.scenario, res.material, res.prepared)
     except SimulationError as exc:
         kept = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
         write_status(run_dir, "failed", **dict(kept, reason=str(exc), verdict=True, analysis=analysis_digest()))
         run.messages.append(note)
-        exc.run_dir = run_dir
+        exc.run_dir, exc.reused = run_dir, True
         raise
     except (OSError, ValueError, KeyError):  # files the analysis cannot read: not a verdict, run it again
         return

@@ -387,7 +387,7 @@ def run_one(res: runs.Resolved, options: RunOptions) -> dict:
         raise  # stopped from outside: the sweep stops too
     except (SimulationError, InputError) as exc:  # InputError: a damaged folder or one run by another
         status = runs.read_status(Path(options.runs_dir) / res.name)
-        row.update({"state": "failed", "reused": False, "reason": str(exc),
+        row.update({"state": "failed", "reused": getattr(exc, "reused", False), "reason": str(exc),
                     "wall_time_s": status.get("wall_time_s", time.time() - t0), "metrics": {}, "messages": []})
     return row
 

@@ -82,6 +82,8 @@ def test_a_run_whose_decks_ended_but_whose_analysis_refused_it_is_given_again_no
     with pytest.raises(SimulationError) as again:
         dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, templates=mine, **TINY)
     assert str(again.value) == str(first.value) and again.value.run_dir == folder
+    # a sweep's progress counts it as reused, not as a run of its recorded wall time (its ETA's rate)
+    assert again.value.reused and not first.value.reused
     assert (folder / "log.lammps").stat().st_mtime_ns == log_time and not list(folder.parent.glob("*.attempt-*"))
     # a folder failed before verdicts were recorded (no `verdict` in its status): today's analysis of
     # its files gives the verdict, again without running the deck, and records it
@@ -89,6 +91,7 @@ def test_a_run_whose_decks_ended_but_whose_analysis_refused_it_is_given_again_no
     with pytest.raises(SimulationError) as legacy:
         dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, templates=mine, **TINY)
     assert str(legacy.value) == str(first.value) and (folder / "log.lammps").stat().st_mtime_ns == log_time
+    assert legacy.value.reused
     assert json.loads((folder / "status.json").read_text())["verdict"] is True
     with pytest.raises(SimulationError, match="specimen has 0 disks"):
         dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, templates=mine, force=True, **TINY)
