@@ -47,7 +47,7 @@ nav:
       - Convergence: studies/convergence.md
       - E-S diagram: studies/es-diagram.md
       - Designed sweeps: studies/sweep.md
-      - The seed's chapter 5 studies, and Maurer's law: studies/chapter-5.md
+      - The seed's chapter 5 and 6 studies: studies/chapter-5.md
   - Rock:
       - Materials: materials.md
       - Bond models: bond-models.md
