@@ -2,6 +2,7 @@
 cluster:
 
     python benchmarks/window_scaling.py [--ranks 1 2] [--max-wall 150] [--work DIR] > benchmarks/window-scaling.md
+    python benchmarks/window_scaling.py --ranks 2 --tiles 5 4 [--work DIR] > benchmarks/window-tiles.md
 
 The cut: the seed's chapter 4 scene (`cutting-ch4`: Carthage on the parallel bond at 0.35 mm disks,
 30 mm deep, the 15 mm cutter at WOB 125 kN/m, 6.8 MPa on the rock's top) through the moving window,
@@ -41,25 +42,32 @@ import tempfile
 SCENARIO = "cutting-ch4"
 TILE = 0.015  # m
 TILES = 5
-WINDOW = [f"rock.width={TILE}", "window.enabled=true", f"window.tiles={TILES}", "window.cut_length=0.03",
-          # the front's absorbing layer (10 mm) + the 15 mm cutter's face height + one max diameter
-          "window.ahead=0.025",
-          # the window keeps no right side to press (docs/moving-window.md), and its study region
-          # ends 5 mm before the window's end
-          "bottom_hole.right_side=false", "study.margin=0.005"]
+
+
+def window(tiles: int = TILES) -> list[str]:
+    return [f"rock.width={TILE}", "window.enabled=true", f"window.tiles={tiles}", "window.cut_length=0.03",
+            # the front's absorbing layer (10 mm) + the 15 mm cutter's face height + one max diameter
+            "window.ahead=0.025",
+            # the window keeps no right side to press (docs/moving-window.md), and its study region
+            # ends 5 mm before the window's end
+            "bottom_hole.right_side=false", "study.margin=0.005"]
+
+
+WINDOW = window()
 PROJECT = (1, 2, 4, 8, 16, 32)
 SECTIONS = ("Pair", "Bond", "Neigh", "Comm", "Modify", "Output", "Other")
 
 
-def measure(work: pathlib.Path, ranks: int, max_wall: float, cache: pathlib.Path) -> list:
+def measure(work: pathlib.Path, ranks: int, max_wall: float, cache: pathlib.Path, tiles: int = TILES) -> list:
     from dempipe.errors import SimulationError
     from dempipe.io.log import read_log
     from dempipe.runs import execute
     from dempipe.scenes import RunOptions
 
     try:
-        folder = execute(SCENARIO, WINDOW, RunOptions(ranks=ranks, runs_dir=work / f"np{ranks}", cache_dir=cache,
-                                                      max_wall_s=max_wall)).path
+        where = work / (f"np{ranks}" if tiles == TILES else f"tiles{tiles}-np{ranks}")
+        folder = execute(SCENARIO, window(tiles), RunOptions(ranks=ranks, runs_dir=where, cache_dir=cache,
+                                                             max_wall_s=max_wall)).path
     except SimulationError as exc:  # stopped at --max-wall, as meant: its completed chunks are read
         if exc.run_dir is None:
             raise
@@ -82,7 +90,11 @@ def main() -> None:
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--max-wall", type=float, default=150.0)
     ap.add_argument("--work", type=pathlib.Path, default=None)
+    ap.add_argument("--tiles", type=int, nargs="+", default=None,
+                    help="window sizes to compare side by side at the first --ranks (what fewer disks buy)")
     args = ap.parse_args()
+    if args.tiles:
+        return compare_tiles(args)
     work = args.work or pathlib.Path(tempfile.mkdtemp(prefix="dempipe-wscale-"))
     cache = work / "cache"
 
@@ -151,6 +163,42 @@ def main() -> None:
         f"the first {k} chunks of its cut on each rank count (each stopped at --max-wall {args.max_wall:g} s). "
         f"Sections: LAMMPS's timing breakdown, the ranks' average, as a share of the loop time.\n\n"
         + "\n".join(lines) + "\n" + model)
+
+
+def compare_tiles(args) -> None:
+    """The window's size against its cost: the same cut with each --tiles, one after the other at
+    the first --ranks, the chunks all completed compared (the disks a step integrates, the time a
+    step, the whole chapter 4 cut at that rate). Whether the fewer tiles measure the same cut is not
+    this benchmark's question (the window's equivalence: benchmarks/window_equivalence.py)."""
+    from dempipe.render import deck_steps
+    from dempipe.runs import resolve, run_inputs
+    from dempipe.scenes import RunOptions
+
+    work = args.work or pathlib.Path(tempfile.mkdtemp(prefix="dempipe-wscale-"))
+    cache, ranks = work / "cache", args.ranks[0]
+    for n in args.tiles:  # every window is valid before anything runs (the scene's validation)
+        resolve(SCENARIO, window(n))
+    run_inputs(resolve(SCENARIO, window(args.tiles[0])), RunOptions(ranks=ranks, runs_dir=work / "inputs", cache_dir=cache))
+    whole = max(deck_steps(d)[0] for d in resolve(SCENARIO).prepared.decks.values())
+    runs = {n: measure(work, ranks, args.max_wall, cache, n) for n in args.tiles}
+    k = min(len(r) for r in runs.values())
+    if k == 0:
+        sys.exit("a window completed no chunk within --max-wall: give it longer")
+    t = {n: totals(r[:k]) for n, r in runs.items()}
+    first = t[args.tiles[0]]
+    lines = ["| tiles | window (mm) | disks (mean) | per step (ms) | against the first | whole cut "
+             f"({whole:,} steps) |", "|---|---|---|---|---|---|"]
+    for n in args.tiles:
+        r = t[n]
+        step = r["loop_s"] / r["steps"]
+        lines.append(f"| {n} | {1e3 * n * TILE:.0f} | {r['atoms']:,.0f} | {1e3 * step:.3f} | "
+                     f"{step / (first['loop_s'] / first['steps']):.2f} | {whole * step / 3600:.1f} h |")
+    command = " ".join(["python benchmarks/window_scaling.py"] + sys.argv[1:])
+    sys.stdout.write(
+        f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
+        f"({platform.node() or 'vm'}, {os.cpu_count()} cores; the windows one after the other): `{SCENARIO}` "
+        f"through the moving window of tiles of {1e3 * TILE:.0f} mm on {ranks} rank(s), the first {k} chunks of "
+        f"its cut each (each stopped at --max-wall {args.max_wall:g} s).\n\n" + "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":
