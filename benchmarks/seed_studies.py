@@ -276,23 +276,6 @@ def table_5_1(folder: pathlib.Path, reference: pathlib.Path) -> str:
             for key, ref in keys[1:]:
                 lines.append(f"| friction 0.1 / 0.5, {key}, {'cemented' if bonded else 'loose'} | "
                              f"{show(*ratio(c1[key], c5[key]))} | {s1[ref] / s5[ref]:.2f} |")
-    x_hi = cut - 0.006  # the demo's study.margin
-    lines += ["", f"Every run's whole cut from {ENTRY * 1e3:.0f} to {x_hi * 1e3:.0f} mm, steady or not (`whole_cut`): the "
-              f"Appendix C depth of cut from the cutter's tip and the rock removed per metre of cut (d removed_area / dx), "
-              f"each ± its batch-means 95 % half-width, the shares of samples with the cutter touching rock and "
-              f"with its tip above the surface (a cutter thrown off the rock), and the length of cut per independent "
-              f"depth sample (the span over the batch means' effective count):", "",
-              "| WOB (kN/m) | seed | steady window | DOC from the tip (mm) | removed depth (mm) | contact | tip above the surface | DOC correlated over (mm) |",
-              "|---|---|---|---|---|---|---|---|"]
-    for r in runs.sort_values(["wob_N_per_m", "seed"]).itertuples():
-        c = whole_cut(folder, r.run, x_hi)
-        if c is None:
-            lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | - | - | - | - | - |")
-            continue
-        lines.append(f"| {r.wob_N_per_m / 1e3:g} | {r.seed} | {'yes' if r.state == 'done' else 'no'} | "
-                     f"{c['doc_m'] * 1e3:.3g} ± {c['doc_ci95'] * 1e3:.2g} | {c['removed_depth_m'] * 1e3:.3g} ± "
-                     f"{c['removed_ci95'] * 1e3:.2g} | {c['contact_fraction']:.2f} | {c['above_fraction']:.2f} | "
-                     f"{c['doc_correlation_m'] * 1e3:.3g} |")
     failed = runs[runs["state"] != "done"]
     if len(failed):
         lines += ["", "The runs that found no steady window, and why:", ""]
