@@ -379,6 +379,16 @@ def whole_cut(folder: pathlib.Path, run: str, x_hi: float):
             "doc_correlation_m": float((x[-1] - x[0]) / doc.n_eff) if doc.n_eff > 0 else math.nan}
 
 
+def whole_cuts(folder: pathlib.Path):
+    """A window study's runs (runs.csv), the end of the span measured (the cut less the demo's
+    study.margin) and every run's `whole_cut` over it."""
+    spec = tomllib.loads((folder / "study.toml").read_text())
+    sets = dict(o.split("=", 1) for o in spec.get("set", []))
+    x_hi = float(sets["window.cut_length"]) - 0.006  # the demo's study.margin
+    runs = pd.read_csv(folder / "runs.csv")
+    return runs, x_hi, {r.run: whole_cut(folder, r.run, x_hi) for r in runs.itertuples()}
+
+
 # ---- babatunde-study (seed 5.3.2, 6.4: Table 5-2, Figs 5.12-5.17, 6.16-6.17) ---------------------
 
 POWERS = ("low", "medium", "high")
@@ -389,11 +399,7 @@ def babatunde_study(folder: pathlib.Path) -> str:
     every run's whole cut past its entry (`whole_cut`: a flat-joint cut seldom holds a steady window
     through 100 mm); one run a point, so each carries its own batch-means interval, and a gain the
     two runs' intervals combined (independent runs: half-widths in quadrature)."""
-    spec = tomllib.loads((folder / "study.toml").read_text())
-    sets = dict(o.split("=", 1) for o in spec.get("set", []))
-    x_hi = float(sets["window.cut_length"]) - 0.006  # the demo's study.margin
-    runs = pd.read_csv(folder / "runs.csv")
-    cuts = {r.run: whole_cut(folder, r.run, x_hi) for r in runs.itertuples()}
+    runs, x_hi, cuts = whole_cuts(folder)
     lines = header("babatunde-study", folder)
     lines += [f"ROP in m/h (Appendix C: the cutter's mean depth of cut over the time), over every run's cut from "
               f"{ENTRY * 1e3:.0f} mm to {x_hi * 1e3:.0f} mm whether or not it held a steady window, ± its batch-means 95 % "
@@ -565,13 +571,9 @@ def maurer_fj_study(folder: pathlib.Path) -> str:
     from dempipe.analysis.maurer import maurer_fit
     from dempipe.components.material import load_material
 
-    spec = tomllib.loads((folder / "study.toml").read_text())
-    sets = dict(o.split("=", 1) for o in spec.get("set", []))
-    x_hi = float(sets["window.cut_length"]) - 0.006  # the demo's study.margin
-    runs = pd.read_csv(folder / "runs.csv")
+    runs, x_hi, cuts = whole_cuts(folder)
     rocks = list(dict.fromkeys(runs["material"]))
     ucs = {m: load_material(m).targets.ucs for m in rocks}
-    cuts = {r.run: whole_cut(folder, r.run, x_hi) for r in runs.itertuples()}
     lines = header("maurer-fj-study", folder)
     lines += [f"Every run's cut from {ENTRY * 1e3:.0f} to {x_hi * 1e3:.0f} mm, steady or not (`whole_cut`), each ± its "
               f"batch-means 95 % half-width: ROP (tip), Appendix C from the cutter's depth of cut; ROP (removed), the "

@@ -85,6 +85,14 @@ def totals(runs: list) -> dict:
     return out
 
 
+def compared(runs: dict, what: str) -> tuple[int, dict]:
+    """The chunks every measured deck completed (the first k of each) and their totals."""
+    k = min(len(r) for r in runs.values())
+    if k == 0:
+        sys.exit(f"{what} completed no chunk within --max-wall: give it longer")
+    return k, {key: totals(r[:k]) for key, r in runs.items()}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--ranks", type=int, nargs="+", default=[1, 2])
@@ -109,11 +117,7 @@ def main() -> None:
     window_m = TILES * TILE
     whole = max(deck_steps(d)[0] for d in resolve(SCENARIO).prepared.decks.values())
 
-    runs = {p: measure(work, p, args.max_wall, cache) for p in args.ranks}
-    k = min(len(r) for r in runs.values())
-    if k == 0:
-        sys.exit("a rank count completed no chunk within --max-wall: give it longer")
-    t = {p: totals(r[:k]) for p, r in runs.items()}
+    k, t = compared({p: measure(work, p, args.max_wall, cache) for p in args.ranks}, "a rank count")
     one = t[args.ranks[0]]
 
     lines = ["| ranks | chunks | steps | disks (mean) | loop (s) | per step (ms) | speed-up | efficiency "
@@ -180,11 +184,7 @@ def compare_tiles(args) -> None:
         resolve(SCENARIO, window(n))
     run_inputs(resolve(SCENARIO, window(args.tiles[0])), RunOptions(ranks=ranks, runs_dir=work / "inputs", cache_dir=cache))
     whole = max(deck_steps(d)[0] for d in resolve(SCENARIO).prepared.decks.values())
-    runs = {n: measure(work, ranks, args.max_wall, cache, n) for n in args.tiles}
-    k = min(len(r) for r in runs.values())
-    if k == 0:
-        sys.exit("a window completed no chunk within --max-wall: give it longer")
-    t = {n: totals(r[:k]) for n, r in runs.items()}
+    k, t = compared({n: measure(work, ranks, args.max_wall, cache, n) for n in args.tiles}, "a window")
     first = t[args.tiles[0]]
     lines = ["| tiles | window (mm) | disks (mean) | per step (ms) | against the first | whole cut "
              f"({whole:,} steps) |", "|---|---|---|---|---|---|"]

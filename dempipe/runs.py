@@ -304,11 +304,15 @@ def reanalyse(run_dir: Path, scene, scenario, material, prepared, warnings=()) -
     return metrics
 
 
+def _rewrite_status(run_dir: Path, status: dict, state: str, **changes) -> None:
+    """A folder's status kept as it is (not its writer's pid and time), `changes` over it."""
+    info = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
+    write_status(run_dir, state, **dict(info, **changes))
+
+
 def _record_digest(run_dir: Path) -> None:
     """A done folder's status.json, kept as it is, with the current analysis digest."""
-    status = read_status(run_dir)
-    info = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
-    write_status(run_dir, "done", **dict(info, analysis=analysis_digest()))
+    _rewrite_status(run_dir, read_status(run_dir), "done", analysis=analysis_digest())
 
 
 def _check_metrics(metrics: dict) -> None:
@@ -438,8 +442,7 @@ def _verdict_again(run: Run, res: Resolved, status: dict) -> None:
     try:
         res.scene.analyze(run_dir, res.scenario, res.material, res.prepared)
     except SimulationError as exc:
-        kept = {k: v for k, v in status.items() if k not in ("state", "pid", "pid_start", "time")}
-        write_status(run_dir, "failed", **dict(kept, reason=str(exc), verdict=True, analysis=analysis_digest()))
+        _rewrite_status(run_dir, status, "failed", reason=str(exc), verdict=True, analysis=analysis_digest())
         run.messages.append(note)
         exc.run_dir, exc.reused = run_dir, True
         raise
