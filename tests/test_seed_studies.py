@@ -145,3 +145,34 @@ def test_the_sweep_command_s_help_names_every_built_in_study():
     line = next(l for l in text.splitlines() if "def study_sweep(" in l)
     for name in sweep.builtin_studies():
         assert name in line, name
+
+
+def test_a_whole_cut_reads_a_hand_built_cut(tmp_path):
+    """`whole_cut` on a series built by hand (400 samples over 20-60 mm at 1 m/s): the tip 1 mm deep
+    for the first 300 samples, 0.5 mm above the surface (no contact) for the last 100, the rock
+    removed at 1 mm per metre of cut throughout. Hand values: mean depth (300 x 1 - 100 x 0.5) / 400 =
+    0.625 mm, the removed depth 1 mm, the ROPs those depths over the 40 ms span, contact 0.75, above
+    0.25; the trapezoid across the one step in depth moves the tip's ROP by < 0.5 %, the 1 % bound."""
+    import json
+
+    import numpy as np
+
+    module = report_module()
+    run = tmp_path / "cutting-hand"
+    run.mkdir()
+    surface, n = 0.03, 400
+    x = np.linspace(0.02, 0.06, n)
+    depth = np.where(np.arange(n) < 300, 1e-3, -0.5e-3)
+    touching = (depth > 0).astype(float)
+    rows = "\n".join(f"{xi} {xi} {surface - d} {-5e4 * c} {6e4 * c} {1e-3 * (xi - 0.02)}"
+                     for xi, d, c in zip(x, depth, touching))
+    (run / "cutting_series.txt").write_text("# time x y fx fy removed_area\n" + rows + "\n")
+    (run / "cutting_start.json").write_text(json.dumps({"surface_y": surface}))
+    (run / "cutting_end.json").write_text("{}")
+    cut = module.whole_cut(tmp_path, run.name, 0.06)
+    span = x[-1] - x[0]
+    assert cut["doc_m"] == pytest.approx(0.625e-3, rel=1e-9)
+    assert cut["removed_depth_m"] == pytest.approx(1e-3, rel=1e-9)
+    assert cut["rop_removed_m_per_h"] == pytest.approx(1e-3 / span * 3600, rel=1e-9)
+    assert cut["rop_m_per_h"] == pytest.approx(0.625e-3 / span * 3600, rel=1e-2)
+    assert cut["contact_fraction"] == pytest.approx(0.75) and cut["above_fraction"] == pytest.approx(0.25)
