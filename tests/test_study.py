@@ -126,7 +126,7 @@ def test_a_study_stops_when_a_run_is_interrupted(tmp_path, cache_dir):
 
     def study():
         try:
-            convergence("ucs", "loading.dt_safety=0.15,0.1", TINY_UCS, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
+            convergence("ucs", "loading.dt_safety=0.15,0.1,0.08", TINY_UCS, RunOptions(runs_dir=tmp_path, cache_dir=cache_dir))
         except BaseException as exc:  # noqa: B036 - the interrupt is what this test waits for
             caught.append(exc)
 
@@ -148,10 +148,15 @@ def test_a_study_stops_when_a_run_is_interrupted(tmp_path, cache_dir):
         thread.join(60)
         engine.STOP.clear()
     assert caught and isinstance(caught[0], Interrupted), caught
+    # a tiny UCS run can end (0.67 s measured on a clean CI) before the stop lands, and the next
+    # point is the one stopped: so three points, and what must hold is that the run stopped is the
+    # last one started (every other done) and a point after it never started
     folders = list(tmp_path.glob("study-*/ucs-*"))
-    assert len(folders) == 1  # the second point never started
-    status = json.loads((folders[0] / "status.json").read_text())
-    assert status["state"] == "failed" and "interrupted" in status["reason"]
+    states = [json.loads((f / "status.json").read_text()) for f in folders]
+    stopped = [s for s in states if s["state"] == "failed"]
+    assert len(stopped) == 1 and "interrupted" in stopped[0]["reason"]
+    assert all(s["state"] == "done" for s in states if s is not stopped[0])
+    assert len(folders) < 3  # the point after the stopped run never started
 
 
 @pytest.mark.parametrize("depths", ["1e-3,2e-3", "1e-3,1e-3,2e-3,3e-3", "a,b,c,d", "-1e-3,1e-3,2e-3,3e-3"])
