@@ -32,7 +32,7 @@ from . import locks
 from . import scenario as scenario_mod
 from .components.material import load_material
 from .metric_keys import with_units
-from .errors import InputError, SimulationError
+from .errors import InputError, Interrupted, SimulationError
 from .paths import user_path, writable_dir
 from .render import deck_steps
 from .scenes import SCENES, RunOptions
@@ -412,8 +412,10 @@ def _execute_owned(res: Resolved, options: RunOptions, run: Run, rerun_damaged: 
         raise SimulationError(reason, run_dir=run_dir) from None
     except SimulationError as exc:
         # a verdict when every deck ran to its end (the analysis refused the result), so that the same
-        # analysis need not run the decks again; a deck stopped, crashed or timed out is no verdict
-        verdict = {"verdict": True, "analysis": analysis_digest()} if _decks_ended(run_dir, res) else {}
+        # analysis need not run the decks again; a deck stopped, crashed or timed out is no verdict,
+        # nor a run stopped from outside after its decks ended (in its analysis: Interrupted)
+        ended = not isinstance(exc, Interrupted) and _decks_ended(run_dir, res)
+        verdict = {"verdict": True, "analysis": analysis_digest()} if ended else {}
         write_status(run_dir, "failed", reason=str(exc), wall_time_s=time.time() - t0, **verdict)
         exc.run_dir = run_dir
         raise

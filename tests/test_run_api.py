@@ -96,3 +96,27 @@ def test_a_run_whose_decks_ended_but_whose_analysis_refused_it_is_given_again_no
     with pytest.raises(SimulationError, match="specimen has 0 disks"):
         dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, templates=mine, force=True, **TINY)
     assert len(list(folder.parent.glob(f"{folder.name}.attempt-*-failed"))) == 1
+
+
+@pytest.mark.engine
+def test_a_run_stopped_after_its_decks_ended_is_no_verdict(tmp_path, monkeypatch):
+    """A SIGTERM or Ctrl-C that lands after the decks ended (in the analysis) is an interruption,
+    not the analysis's verdict: the folder records none, and the same run again runs the deck (seen
+    on a clean CI: a Parsl sweep stopped by SIGTERM resumed with that point failed 'interrupted')."""
+    from dempipe.errors import Interrupted
+    from dempipe.scenes.specimen import SpecimenScene
+
+    def stopped(*args, **kwargs):
+        raise Interrupted("interrupted by SIGTERM")
+
+    cache_dir = tmp_path / "cache"  # its own: a specimen in the shared cache is loaded, its deck not run
+    monkeypatch.setattr(SpecimenScene, "analyze", stopped)
+    with pytest.raises(Interrupted) as first:
+        dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, **TINY)
+    folder = first.value.run_dir
+    status = json.loads((folder / "status.json").read_text())
+    assert (folder / "log.lammps").exists() and status["state"] == "failed" and "verdict" not in status
+    monkeypatch.undo()
+    again = dempipe.run("specimen", runs_dir=tmp_path / "runs", cache_dir=cache_dir, **TINY)
+    assert again.path == folder and not again.reused
+    assert json.loads((folder / "status.json").read_text())["state"] == "done"
