@@ -6,6 +6,7 @@
     python benchmarks/seed_studies.py maurer-study SWEEP_FOLDER > benchmarks/maurer-study.md
     python benchmarks/seed_studies.py window-fj-wob SWEEP_FOLDER > benchmarks/window-fj-wob.md
     python benchmarks/seed_studies.py babatunde-study SWEEP_FOLDER > benchmarks/babatunde-study.md
+    python benchmarks/seed_studies.py babatunde-rocks SWEEP_FOLDER > benchmarks/babatunde-rocks.md
     python benchmarks/seed_studies.py maurer-fj-study SWEEP_FOLDER > benchmarks/maurer-fj-study.md
 
 SWEEP_FOLDER: a finished `dempipe study sweep NAME ...` (its sweep.csv, runs.csv and study.toml).
@@ -14,8 +15,8 @@ their mean and the Student t 95 % interval of their scatter, with their count. A
 levels carries the interval of the two means' standard errors combined (first order), t on the
 pooled degrees of freedom. The cleaning study also draws the seed's Figures 5.5 and 5.6 from every
 replicate whose deck ran to its end (a cut with no steady window still has its series), beside
-the markdown: cleaning-study.png in the folder of the markdown's path given by --figure. The two
-flat-joint studies through the moving window (window-fj-wob, babatunde-study, maurer-fj-study) also measure every
+the markdown: cleaning-study.png in the folder of the markdown's path given by --figure. The
+flat-joint studies through the moving window (window-fj-wob, babatunde-study, babatunde-rocks, maurer-fj-study) also measure every
 run's whole cut past its entry, steady or not (`whole_cut`): a flat-joint cut is often intermittent."""
 from __future__ import annotations
 
@@ -394,6 +395,27 @@ def whole_cuts(folder: pathlib.Path):
 POWERS = ("low", "medium", "high")
 
 
+def proportionality(per_mm) -> tuple[str, str]:
+    """The seed's finding at one WOB (6.4: up to a WOB the ROP gained is proportional to the amplitude,
+    beyond it the powers' order changes) read from each power's gain per mm of amplitude, [(power,
+    value, 95 % half-width)]: (kind, text), kind "proportional", "differs" or "not shown"; ("", "")
+    when fewer than two powers have a value."""
+    finite = [(n, v, hw) for n, v, hw in per_mm if np.isfinite(v)]
+    if len(finite) < 2:
+        return "", ""
+    common = max(v - hw for _, v, hw in finite) <= min(v + hw for _, v, hw in finite)
+    up = [n for n, v, hw in finite if v > hw]
+    down = [n for n, v, hw in finite if v < -hw]
+    if not common:
+        return "differs", "differs between powers beyond the intervals (not proportional to A)"
+    if up and not down:
+        return "proportional", ("is the same for every power within the intervals, and resolved above 0 at "
+                + ", ".join(up) + ": consistent with the gain proportional to A (the seed's low-WOB finding)")
+    return "not shown", ("overlaps between powers, but "
+            + (f"the table slows the cut beyond its interval at {', '.join(down)}" if down else
+               "no power's gain is resolved above 0") + ": proportionality not shown")
+
+
 def babatunde_study(folder: pathlib.Path) -> str:
     """ROP, normalised ROP (ROP / A) and the gain over the table-less cut per WOB, frequency and power,
     every run's whole cut past its entry (`whole_cut`: a flat-joint cut seldom holds a steady window
@@ -434,20 +456,8 @@ def babatunde_study(folder: pathlib.Path) -> str:
                 cells.append(f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / {g:+.3g} ± {hg:.2g} / {g / a_mm:+.3g} ± {hg / a_mm:.2g}"
                              if np.isfinite(g) else f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / - / -")
             lines.append(f"| {w / 1e3:g} | " + (f"{r0:.3g} ± {h0:.2g}" if np.isfinite(r0) else "-") + " | " + " | ".join(cells) + " |")
-            finite = [(n, v, hw) for n, v, hw in per_mm if np.isfinite(v)]
-            if len(finite) >= 2:
-                common = max(v - hw for _, v, hw in finite) <= min(v + hw for _, v, hw in finite)
-                up = [n for n, v, hw in finite if v > hw]
-                down = [n for n, v, hw in finite if v < -hw]
-                if not common:
-                    verdict = "differs between powers beyond the intervals (not proportional to A)"
-                elif up and not down:
-                    verdict = ("is the same for every power within the intervals, and resolved above 0 at "
-                               + ", ".join(up) + ": consistent with the gain proportional to A (the seed's low-WOB finding)")
-                else:
-                    verdict = ("overlaps between powers, but "
-                               + (f"the table slows the cut beyond its interval at {', '.join(down)}" if down else
-                                  "no power's gain is resolved above 0") + ": proportionality not shown")
+            _, verdict = proportionality(per_mm)
+            if verdict:
                 verdicts.append(f"* {f:g} Hz, WOB {w / 1e3:g} kN/m: the gain per mm of amplitude " + verdict)
         lines.append("")
     lines += ["Every run's cut (the same span): whether it held a steady window (MSER-5 and the settled-DOC "
@@ -463,6 +473,103 @@ def babatunde_study(folder: pathlib.Path) -> str:
                      f"{'yes' if r.state == 'done' else 'no'} | {cell if c else '- | - | -'} |")
     lines += ["", "What the seed's finding needs (up to a WOB, gain proportional to A; beyond it, the powers' order "
               "changing), point by point:", ""] + (verdicts or ["* no WOB has two powers whose decks ran to their end"])
+    return "\n".join(lines) + "\n"
+
+
+def seed_pattern(kinds: list[str]) -> str:
+    """The seed's finding over the WOBs in order (6.4): proportional up to a WOB, the powers' gains
+    differing beyond it, each WOB's kind from `proportionality`."""
+    n = len(kinds)
+    for k in range(1, n):
+        if kinds[:k] == ["proportional"] * k and kinds[k:] == ["differs"] * (n - k):
+            return "held: proportional to A up to a WOB, differing between powers beyond it"
+    if "proportional" not in kinds and "differs" not in kinds:
+        return "not shown: no WOB resolves the gains per mm (none proportional, none differing)"
+    return "not held in the seed's order (" + ", ".join(k or "-" for k in kinds) + ", by WOB)"
+
+
+def babatunde_rocks(folder: pathlib.Path) -> str:
+    """Figs 6.16, 6.19, 6.20: per rock, the table-less base on several specimens (rock.seed) and each
+    power on one, every run's whole cut past its entry (`whole_cut`). The base is the seeds' mean ±
+    the Student t interval of their scatter; a table run stands on one specimen, so its gain over the
+    base carries that scatter twice: t(n-1) s sqrt(1 + 1/n), s the base seeds' standard deviation
+    (the table's own scatter taken as the base's: one specimen a power measures no other)."""
+    runs, x_hi, cuts = whole_cuts(folder)
+    spec = tomllib.loads((folder / "study.toml").read_text())
+    sets = dict(o.split("=", 1) for o in spec.get("set", []))
+    f = float(sets.get("shaking.frequency", "nan"))
+    lines = header("babatunde-rocks", folder)
+    lines += [f"ROP in m/h (Appendix C: the cutter's mean depth of cut over the time), over every run's cut from "
+              f"{ENTRY * 1e3:.0f} mm to {x_hi * 1e3:.0f} mm whether or not it held a steady window; the table at {f:g} Hz. "
+              f"No table: each specimen's ROP ± its batch-means 95 % half-width, then their mean ± the Student t 95 % "
+              f"interval of their scatter (n). Each power: ROP ± batch-means half-width / n-ROP = ROP / A (m/h per mm, "
+              f"Babatunde's normalisation) / gain over the base's mean ± t(n-1) s sqrt(1 + 1/n) (s the base "
+              f"specimens' standard deviation: one specimen against the mean of n) / gain per mm of amplitude. "
+              f"'-': the deck did not run to its end.", ""]
+
+    def rop(run):
+        c = cuts.get(run)
+        return (c["rop_m_per_h"], c["rop_ci95"]) if c is not None else (math.nan, math.nan)
+
+    # the specimen: the design's rock.seed factor (runs.csv's seed column is the replicates')
+    runs = runs.assign(specimen=runs["rock_seed"] if "rock_seed" in runs else runs["seed"])
+    summary = []
+    for m in dict.fromkeys(runs["material"]):
+        mine = runs[runs["material"] == m]
+        amps = sorted(mine.loc[mine["amplitude_m"] > 0, "amplitude_m"].unique())
+        names = dict(zip(amps, POWERS)) if len(amps) == 3 else {a: f"{a * 1e3:.3g} mm" for a in amps}
+        seeds = sorted(mine.loc[mine["amplitude_m"] == 0, "specimen"].unique())
+        columns = (["WOB (kN/m)"] + [f"no table, seed {k}" for k in seeds] + ["no table, mean"]
+                   + [f"{names[a]}: ROP / n-ROP / gain / gain per mm" for a in amps])
+        lines += [f"**{m}** (amplitudes: " + (", ".join(f"{names[a]} {a * 1e3:.4g} mm" for a in amps) or "none") + ")",
+                  "", "| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+        kinds, verdicts = [], []
+        for w in sorted(mine["wob_N_per_m"].unique()):
+            at = mine[mine["wob_N_per_m"] == w]
+            plain = at[at["amplitude_m"] == 0]
+            base = {k: rop(r) for k, r in zip(plain["specimen"], plain["run"])}
+            values = [v for v, _ in base.values() if np.isfinite(v)]
+            b, hb, nb = level(values)
+            hg_base = (stats.t.ppf(0.975, nb - 1) * np.std(values, ddof=1) * math.sqrt(1 + 1 / nb)
+                       if nb >= 2 else math.nan)
+            cells, per_mm = [], []
+            for a in amps:
+                sel = at[at["amplitude_m"] == a]
+                r, h = rop(sel["run"].iloc[0]) if len(sel) == 1 else (math.nan, math.nan)
+                if not np.isfinite(r):
+                    cells.append("-")
+                    continue
+                a_mm = a * 1e3
+                g = r - b
+                per_mm.append((names[a], g / a_mm, hg_base / a_mm))
+                cells.append(f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / {g:+.3g} ± {hg_base:.2g} / "
+                             f"{g / a_mm:+.3g} ± {hg_base / a_mm:.2g}" if np.isfinite(g) else
+                             f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / - / -")
+            base_cells = [f"{base[k][0]:.3g} ± {base[k][1]:.2g}" if k in base and np.isfinite(base[k][0]) else "-"
+                          for k in seeds]
+            lines.append("| " + " | ".join([f"{w / 1e3:g}", *base_cells, fmt(b, hb, nb), *cells]) + " |")
+            kind, verdict = proportionality(per_mm)
+            kinds.append(kind)
+            if verdict:
+                verdicts.append(f"* {m}, WOB {w / 1e3:g} kN/m: the gain per mm of amplitude " + verdict)
+        lines += [""] + verdicts + [""]
+        summary.append(f"* {m}: the seed's finding {seed_pattern(kinds)}.")
+    lines += ["Every run's cut (the same span): whether it held a steady window (MSER-5 and the settled-DOC rule), "
+              "the share of samples with the cutter touching rock and with its tip above the surface, and the rock "
+              "removed per metre of cut (d removed_area / dx, mm, ± its batch-means half-width):", "",
+              "| rock | WOB (kN/m) | A (mm) | seed | steady window | contact | tip above the surface | removed depth (mm) |",
+              "|---|---|---|---|---|---|---|---|"]
+    rocks = list(dict.fromkeys(runs["material"]))
+    for r in (runs.sort_values(["wob_N_per_m", "amplitude_m", "specimen"])
+              .sort_values("material", key=lambda c: c.map(rocks.index), kind="stable").itertuples()):
+        c = cuts.get(r.run)
+        cell = ("- | - | -" if c is None else f"{c['contact_fraction']:.2f} | {c['above_fraction']:.2f} | "
+                f"{c['removed_depth_m'] * 1e3:.3g} ± {c['removed_ci95'] * 1e3:.2g}")
+        lines.append(f"| {r.material} | {r.wob_N_per_m / 1e3:g} | {r.amplitude_m * 1e3:.4g} | {r.specimen} | "
+                     f"{'yes' if r.state == 'done' else 'no'} | {cell} |")
+    lines += ["", "The seed's finding for each rock (Figs 6.16, 6.19, 6.20: proportional up to a WOB, the powers' "
+              "order changing beyond it, 'independent of the rock type'), from the verdicts above in WOB order:", ""]
+    lines += summary
     return "\n".join(lines) + "\n"
 
 
@@ -672,6 +779,8 @@ if __name__ == "__main__":
         out = maurer_study(folder)
     elif study == "babatunde-study":
         out = babatunde_study(folder)
+    elif study == "babatunde-rocks":
+        out = babatunde_rocks(folder)
     elif study == "window-fj-wob":
         out = window_fj_wob(folder)
     elif study == "maurer-fj-study":
@@ -681,5 +790,5 @@ if __name__ == "__main__":
         out = table_5_1(folder, ref)
     else:
         sys.exit(f"unknown study {study!r}; allowed: bhp-study, cleaning-study, table-5-1, maurer-study, "
-                 "window-fj-wob, babatunde-study, maurer-fj-study")
+                 "window-fj-wob, babatunde-study, babatunde-rocks, maurer-fj-study")
     sys.stdout.write(out)

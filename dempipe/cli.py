@@ -326,7 +326,7 @@ def study_es(scenario: str = typer.Argument(..., help="a cutting scenario (built
 
 
 @study_app.command("sweep")
-def study_sweep(study: str = typer.Argument(..., help="a study file (TOML) or a built-in study (chapter4-doe, bhp-study, cleaning-study, table-5-1, maurer-study, window-fj-wob, babatunde-study, maurer-fj-study)"),
+def study_sweep(study: str = typer.Argument(..., help="a study file (TOML) or a built-in study (chapter4-doe, bhp-study, cleaning-study, table-5-1, maurer-study, window-fj-wob, babatunde-study, babatunde-rocks, maurer-fj-study)"),
                 executor: str = typer.Option("local", "--executor", help="local (J runs at a time here) or parsl"),
                 parsl_config: Optional[Path] = typer.Option(None, "--parsl-config", help="--executor parsl: a Python file defining `config` (examples/parsl-slurm.py)"),
                 jobs: int = typer.Option(1, "--jobs", help="local: runs at a time (jobs x --np at most the cores)"),

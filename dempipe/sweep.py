@@ -70,6 +70,7 @@ RUNS_TABLE = "runs.csv"
 SURFACES = "surfaces.json"
 # columns of the point table that are not factors or metrics (a factor may not be named so)
 BOOKKEEPING = ("point", "state", "reason", "replicates_done", "wall_time_s", "run")
+RUN_IDS = ("replicate", "seed")  # runs.csv's own, beside BOOKKEEPING's (run_table)
 # far above any sweep this machine or a small cluster runs; a typo in a list or a range of
 # samples would otherwise queue years of runs
 MAX_POINTS = 5000
@@ -244,9 +245,10 @@ def load(ref: str, templates: Optional[Path] = None) -> Sweep:
     responses = RESPONSES.get(scene, ())
     for name, f in spec.factors.items():
         key = f"factors.{name}"
-        if not name.isidentifier() or name in BOOKKEEPING or name in responses:
+        if not name.isidentifier() or name in BOOKKEEPING + RUN_IDS or name in responses:
             raise InputError(f"{where}: {key}: {name!r} cannot name a column; allowed: an identifier (letters, "
-                             f"digits, _) that is not {', '.join(BOOKKEEPING)} nor a metric of the {scene} scene")
+                             f"digits, _) that is not {', '.join(BOOKKEEPING + RUN_IDS)} nor a metric of the "
+                             f"{scene} scene")
         if not _field_exists(model, f.field):
             raise InputError(f"{where}: {key}.field = {f.field!r}: not a field of the {scene} scenario "
                              f"(`dempipe show {spec.scenario}` lists every field)")

@@ -21,7 +21,8 @@ from tests.conftest import ROCK
 from tests.scenes.test_cutting import SMALL_CUT
 
 ROOT = Path(__file__).parent.parent
-STUDIES = ["bhp-study", "cleaning-study", "table-5-1", "maurer-study", "window-fj-wob", "babatunde-study", "maurer-fj-study"]
+STUDIES = ["bhp-study", "cleaning-study", "table-5-1", "maurer-study", "window-fj-wob", "babatunde-study",
+           "babatunde-rocks", "maurer-fj-study"]
 # the tiny cut enters from the side at 1 mm: the rock then lies ahead of the cutter's entry long
 # enough for table-5-1's 3 ms pressure ramp to end before the study region (6 mm at 1 m/s)
 TINY = SMALL_CUT + ["cutter.start_depth=1e-3"]
@@ -42,7 +43,7 @@ def tiny(name: str, folder: Path) -> Path:
     fields = {f["field"] for f in data["factors"].values()}
     # the tiny grade's values win, but for the fields the design sets (maurer-study's material)
     data["set"] = data.get("set", []) + [o for o in TINY if o.split("=", 1)[0] not in fields]
-    if name in ("window-fj-wob", "babatunde-study", "maurer-fj-study"):  # the window test's 35 mm cut, 5 tiles of 5 mm (later values win)
+    if "window.enabled=true" in data["set"]:  # the window test's 35 mm cut, 5 tiles of 5 mm (later values win)
         from tests.scenes.test_window_cut import WINDOW
 
         # on the study's own flat-joint rock (the one test of a flat-joint rock through the window), with
@@ -87,6 +88,8 @@ def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, na
         text = module.window_fj_wob(folder)
     elif name == "babatunde-study":
         text = module.babatunde_study(folder)
+    elif name == "babatunde-rocks":
+        text = module.babatunde_rocks(folder)
     elif name == "maurer-fj-study":
         text = module.maurer_fj_study(folder)
     else:
@@ -138,6 +141,20 @@ def test_the_built_in_studies_are_the_seed_s_levels():
     assert all(v == levels["medium-fj"] for v in levels.values()) and len(levels["medium-fj"]) >= 4
     low = min(p["amplitude_m"] for p in babatunde.points if p["amplitude_m"] > 0 and p["frequency_Hz"] == 45.0)
     assert all("window.enabled=true" in t.overrides and f"shaking.amplitude={low}" in t.overrides for t in fj.tasks)
+    rocks = sweep.load("babatunde-rocks")
+    # Figs 6.16, 6.19, 6.20: babatunde-study's 45 Hz column on the strong, medium and Weak1 concretes, the
+    # table-less base on three specimens, each power on the specimen babatunde-study's ran on
+    column = {(p["wob_N_per_m"], p["amplitude_m"]) for p in babatunde.points if p["frequency_Hz"] == 45.0}
+    assert set(babatunde.spec.set) - {"material=medium-fj"} <= set(rocks.spec.set)  # the rock is a factor here
+    assert "shaking.frequency=45.0" in rocks.spec.set
+    for m in ("strong-fj", "medium-fj", "weak1-fj"):
+        mine = [p for p in rocks.points if p["material"] == m]
+        assert {(p["wob_N_per_m"], p["amplitude_m"]) for p in mine} == column
+        assert sorted(p["rock_seed"] for p in mine if p["amplitude_m"] == 0) == sorted([1, 2, 3] * len(wobs))
+        assert all(p["rock_seed"] == 1 for p in mine if p["amplitude_m"] > 0)
+    # the same scenario, the same run folder: babatunde-study's 45 Hz medium-fj runs are this study's
+    shared = {t.resolved.name for t in babatunde.tasks} & {t.resolved.name for t in rocks.tasks}
+    assert len(shared) == len(column)
 
 
 def test_the_sweep_command_s_help_names_every_built_in_study():
@@ -176,3 +193,19 @@ def test_a_whole_cut_reads_a_hand_built_cut(tmp_path):
     assert cut["rop_removed_m_per_h"] == pytest.approx(1e-3 / span * 3600, rel=1e-9)
     assert cut["rop_m_per_h"] == pytest.approx(0.625e-3 / span * 3600, rel=1e-2)
     assert cut["contact_fraction"] == pytest.approx(0.75) and cut["above_fraction"] == pytest.approx(0.25)
+
+
+def test_the_seed_s_vibration_finding_is_read_from_the_gains_per_mm():
+    """proportionality and seed_pattern on hand-made gains per mm (power, value, 95 % half-width)."""
+    module = report_module()
+    kind, _ = module.proportionality([("low", 100.0, 50.0), ("medium", 120.0, 50.0), ("high", 90.0, 50.0)])
+    assert kind == "proportional"  # one common value (70-140), every one above its interval
+    kind, _ = module.proportionality([("low", 100.0, 10.0), ("medium", 300.0, 10.0)])
+    assert kind == "differs"  # 90-110 and 290-310 share nothing
+    kind, text = module.proportionality([("low", -100.0, 50.0), ("high", -80.0, 50.0)])
+    assert kind == "not shown" and "slows the cut" in text
+    assert module.proportionality([("low", 1.0, 1.0)]) == ("", "")  # one power: nothing to compare
+    assert module.seed_pattern(["proportional", "proportional", "differs"]).startswith("held")
+    assert module.seed_pattern(["differs", "proportional"]).startswith("not held")
+    assert module.seed_pattern(["proportional", "proportional"]).startswith("not held")  # never beyond a WOB
+    assert module.seed_pattern(["not shown", ""]).startswith("not shown")

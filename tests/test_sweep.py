@@ -64,6 +64,10 @@ def same_table(a: pd.DataFrame, b: pd.DataFrame) -> None:
     (("+ stress_fraction\"", "+ stress_fractio\""), "surfaces[0].formula"),
     (('summary =', 'colour = 1\nsummary ='), "colour"),                                # unknown key
     (('summary =', 'replicates = 0\nsummary ='), "replicates"),
+    # a factor named as runs.csv's own columns (its parquet refuses a repeated name): named, with what is allowed
+    (("[factors.stress_fraction]", "[factors.seed]"), "factors.seed"),
+    (("[factors.stress_fraction]", "[factors.replicate]"), "factors.replicate"),
+    (("[factors.stress_fraction]", "[factors.state]"), "factors.state"),
 ])
 def test_a_bad_study_file_is_refused_before_anything_runs_naming_its_key(tmp_path, change, key):
     assert change[0] in TINY
