@@ -6,7 +6,7 @@
     python benchmarks/seed_studies.py maurer-study SWEEP_FOLDER > benchmarks/maurer-study.md
     python benchmarks/seed_studies.py window-fj-wob SWEEP_FOLDER > benchmarks/window-fj-wob.md
     python benchmarks/seed_studies.py babatunde-study SWEEP_FOLDER > benchmarks/babatunde-study.md
-    python benchmarks/seed_studies.py babatunde-rocks SWEEP_FOLDER > benchmarks/babatunde-rocks.md
+    python benchmarks/seed_studies.py babatunde-rocks SWEEP_FOLDER --figure benchmarks/babatunde-rocks.png > benchmarks/babatunde-rocks.md
     python benchmarks/seed_studies.py maurer-fj-study SWEEP_FOLDER > benchmarks/maurer-fj-study.md
 
 SWEEP_FOLDER: a finished `dempipe study sweep NAME ...` (its sweep.csv, runs.csv and study.toml).
@@ -399,8 +399,8 @@ def proportionality(per_mm) -> tuple[str, str]:
     """The seed's finding at one WOB (6.4: up to a WOB the ROP gained is proportional to the amplitude,
     beyond it the powers' order changes) read from each power's gain per mm of amplitude, [(power,
     value, 95 % half-width)]: (kind, text), kind "proportional", "differs" or "not shown"; ("", "")
-    when fewer than two powers have a value."""
-    finite = [(n, v, hw) for n, v, hw in per_mm if np.isfinite(v)]
+    when fewer than two powers have a value and an interval."""
+    finite = [(n, v, hw) for n, v, hw in per_mm if np.isfinite(v) and np.isfinite(hw)]
     if len(finite) < 2:
         return "", ""
     common = max(v - hw for _, v, hw in finite) <= min(v + hw for _, v, hw in finite)
@@ -488,9 +488,10 @@ def seed_pattern(kinds: list[str]) -> str:
     return "not held in the seed's order (" + ", ".join(k or "-" for k in kinds) + ", by WOB)"
 
 
-def babatunde_rocks(folder: pathlib.Path) -> str:
+def babatunde_rocks(folder: pathlib.Path, figure: pathlib.Path) -> str:
     """Figs 6.16, 6.19, 6.20: per rock, the table-less base on several specimens (rock.seed) and each
-    power on one, every run's whole cut past its entry (`whole_cut`). The base is the seeds' mean ±
+    power on one, every run's whole cut past its entry (`whole_cut`), and the figures: per rock, n-ROP
+    and the gain per mm against WOB for each power (the png at `figure`). The base is the seeds' mean ±
     the Student t interval of their scatter; a table run stands on one specimen, so its gain over the
     base carries that scatter twice: t(n-1) s sqrt(1 + 1/n), s the base seeds' standard deviation
     (the table's own scatter taken as the base's: one specimen a power measures no other)."""
@@ -498,7 +499,11 @@ def babatunde_rocks(folder: pathlib.Path) -> str:
     spec = tomllib.loads((folder / "study.toml").read_text())
     sets = dict(o.split("=", 1) for o in spec.get("set", []))
     f = float(sets.get("shaking.frequency", "nan"))
-    lines = header("babatunde-rocks", folder)
+    lines = header("babatunde-rocks", folder, f" --figure {figure}")
+    lines += [f"Figures 6.16, 6.19 and 6.20 as dempipe draws them: `benchmarks/{figure.name}` (written with this file; "
+              f"top: n-ROP against WOB, each run's batch-means interval over A; bottom: the gain per mm of amplitude, "
+              f"the interval of the base's scatter).", ""]
+    drawn = {}  # rock -> power -> [(WOB, n-ROP, its half-width, gain per mm, its half-width)]
     lines += [f"ROP in m/h (Appendix C: the cutter's mean depth of cut over the time), over every run's cut from "
               f"{ENTRY * 1e3:.0f} mm to {x_hi * 1e3:.0f} mm whether or not it held a steady window; the table at {f:g} Hz. "
               f"No table: each specimen's ROP ± its batch-means 95 % half-width, then their mean ± the Student t 95 % "
@@ -542,6 +547,8 @@ def babatunde_rocks(folder: pathlib.Path) -> str:
                 a_mm = a * 1e3
                 g = r - b
                 per_mm.append((names[a], g / a_mm, hg_base / a_mm))
+                drawn.setdefault(m, {}).setdefault(names[a], []).append(
+                    (w, r / a_mm, h / a_mm, g / a_mm, hg_base / a_mm))
                 cells.append(f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / {g:+.3g} ± {hg_base:.2g} / "
                              f"{g / a_mm:+.3g} ± {hg_base / a_mm:.2g}" if np.isfinite(g) else
                              f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / - / -")
@@ -570,7 +577,34 @@ def babatunde_rocks(folder: pathlib.Path) -> str:
     lines += ["", "The seed's finding for each rock (Figs 6.16, 6.19, 6.20: proportional up to a WOB, the powers' "
               "order changing beyond it, 'independent of the rock type'), from the verdicts above in WOB order:", ""]
     lines += summary
+    draw_n_rop(drawn, f, figure)
     return "\n".join(lines) + "\n"
+
+
+def draw_n_rop(drawn: dict, f: float, figure: pathlib.Path) -> None:
+    """n-ROP and the gain per mm of amplitude against WOB, a column per rock (Figs 6.16, 6.19, 6.20)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rocks = list(drawn) or ["no run ran to its end"]
+    fig, axes = plt.subplots(2, len(rocks), figsize=(4.2 * len(rocks), 6.5), squeeze=False, sharex=True)
+    for j, m in enumerate(rocks):
+        top, bottom = axes[0, j], axes[1, j]
+        for k, (power, pts) in enumerate(drawn.get(m, {}).items()):
+            w, n_rop, hn, g, hg = (np.array(c, dtype=float) for c in zip(*pts))
+            off = (k - 1) * 1.5  # kN/m: the powers side by side at each WOB
+            top.errorbar(w / 1e3 + off, n_rop, yerr=hn, marker="o", capsize=3, label=power)
+            bottom.errorbar(w / 1e3 + off, g, yerr=np.nan_to_num(hg), marker="o", capsize=3, label=power)
+        bottom.axhline(0.0, color="0.5", lw=0.8)
+        top.set(title=f"{m}, {f:g} Hz", ylabel="n-ROP = ROP / A (m/h per mm)")
+        bottom.set(xlabel="WOB (kN/m)", ylabel="gain over no table / A (m/h per mm)")
+        top.legend(fontsize=8)
+    fig.tight_layout()
+    figure.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(figure, dpi=110)
+    plt.close(fig)
 
 
 # ---- window-fj-wob (issue 16 item 6: the flat-joint rock on a long windowed cut) ----------------
@@ -780,7 +814,9 @@ if __name__ == "__main__":
     elif study == "babatunde-study":
         out = babatunde_study(folder)
     elif study == "babatunde-rocks":
-        out = babatunde_rocks(folder)
+        args = sys.argv[3:]
+        figure = pathlib.Path(args[args.index("--figure") + 1]) if "--figure" in args else here / "babatunde-rocks.png"
+        out = babatunde_rocks(folder, figure)
     elif study == "window-fj-wob":
         out = window_fj_wob(folder)
     elif study == "maurer-fj-study":

@@ -89,7 +89,8 @@ def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, na
     elif name == "babatunde-study":
         text = module.babatunde_study(folder)
     elif name == "babatunde-rocks":
-        text = module.babatunde_rocks(folder)
+        text = module.babatunde_rocks(folder, tmp_path / "fig" / "babatunde-rocks.png")
+        assert (tmp_path / "fig" / "babatunde-rocks.png").stat().st_size > 0
     elif name == "maurer-fj-study":
         text = module.maurer_fj_study(folder)
     else:
@@ -205,6 +206,8 @@ def test_the_seed_s_vibration_finding_is_read_from_the_gains_per_mm():
     kind, text = module.proportionality([("low", -100.0, 50.0), ("high", -80.0, 50.0)])
     assert kind == "not shown" and "slows the cut" in text
     assert module.proportionality([("low", 1.0, 1.0)]) == ("", "")  # one power: nothing to compare
+    # a base on one specimen has no scatter to give a gain an interval: nothing is read from it
+    assert module.proportionality([("low", 100.0, math.nan), ("high", 300.0, math.nan)]) == ("", "")
     assert module.seed_pattern(["proportional", "proportional", "differs"]).startswith("held")
     assert module.seed_pattern(["differs", "proportional"]).startswith("not held")
     assert module.seed_pattern(["proportional", "proportional"]).startswith("not held")  # never beyond a WOB
