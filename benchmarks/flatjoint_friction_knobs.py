@@ -1,0 +1,110 @@
+"""Why the flat-joint rocks' friction angle stays above its target (issue 15 item 2: "say where it
+cannot [reach a target], measured"): which micro-parameter moves a flat-joint rock's Mohr-Coulomb
+friction angle, and what it does to the UCS and T beside it. Per rock, the shipped file and two
+changes of it on one specimen (rock.seed 1: the friction angle's seed-to-seed scatter is 0.3 deg on
+weak1-fj and strong-fj, benchmarks/materials-scatter.md), a confined test at 0 and 2000 psi (the
+calibration's pressures), a UCS and a tension test each, at the scenes' defaults:
+
+    python benchmarks/flatjoint_friction_knobs.py [--work DIR] [--jobs J] [NAME ...]
+                                                  (default: weak1-fj strong-fj)
+
+writes benchmarks/flatjoint-friction-knobs.md. The changes: the bonded elements' own friction angle
+to 0 (the c + sigma tan(phi_b) of their shear strength: PFC's fj_fa, the knob Potyondy 2012 names
+for the angle), and the joints' friction x 0.6 (what `dempipe calibrate`'s friction step moves; on
+weak1-fj it is also the UCS/T knob, calibrate --flat-joint-ucs-knob joint_friction)."""
+from __future__ import annotations
+
+import datetime
+import os
+import platform
+import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TABLE = ROOT / "benchmarks" / "flatjoint-friction-knobs.md"
+PSI = 6894.757  # Pa
+PRESSURES = (0.0, 2000 * PSI)  # the calibration plan's (dempipe.calibrate.CalibrationPlan.pressures)
+SEED = 1
+TESTS = {"ccs": "friction_angle_deg", "ucs": "ucs_Pa", "tension": "tensile_strength_Pa"}
+
+
+def variants(name: str) -> dict:
+    from dempipe.calibrate import Micro, _with
+    from dempipe.components.material import load_material
+
+    m = load_material(name)
+    mi = Micro.of(m)
+    return {"as shipped": (m.bond.friction_angle, mi),
+            "bond friction angle 0 deg": (0.0, mi),
+            "joint friction x 0.6": (m.bond.friction_angle, _with(mi, friction=mi.friction * 0.6))}
+
+
+def material_file(name: str, angle: float, micro, path: Path) -> Path:
+    from dempipe.calibrate import apply
+    from dempipe.components.material import load_material
+    from dempipe.runs import toml_text
+
+    m = apply(load_material(name), micro)
+    m = m.model_copy(update={"bond": m.bond.model_copy(update={"friction_angle": angle})})
+    path.write_text(toml_text(m))
+    return path
+
+
+def measure(names: list[str], work: Path, jobs: int) -> dict:
+    from dempipe.runs import execute
+    from dempipe.scenes import RunOptions
+
+    opts = RunOptions(runs_dir=work / "runs", cache_dir=work / "cache")
+    work.mkdir(parents=True, exist_ok=True)
+    tasks = []
+    for name in names:
+        for i, (label, (angle, micro)) in enumerate(variants(name).items()):
+            path = material_file(name, angle, micro, work / f"{name}-{i}.toml")
+            tasks += [(name, label, scene, path) for scene in TESTS]
+
+    def one(task):
+        name, label, scene, path = task
+        extra = [f"confinement.pressures=[{', '.join(repr(p) for p in PRESSURES)}]"] if scene == "ccs" else []
+        run = execute(scene, [f"material={path}", f"rock.seed={SEED}", *extra], opts)
+        value = run.metrics[TESTS[scene]]
+        print(f"{name} {label}: {scene} {value:.4g} ({run.metrics.get('wall_time_s', 0):.0f} s)", flush=True)
+        return (name, label, scene), (value, run.metrics.get("wall_time_s", float("nan")))
+
+    with ThreadPoolExecutor(jobs) as pool:
+        return dict(pool.map(one, tasks))
+
+
+def render(names: list[str], got: dict, argv: list[str]) -> str:
+    from dempipe.calibrate import Micro
+    from dempipe.components.material import load_material
+
+    lines = [f"Written by `python benchmarks/flatjoint_friction_knobs.py{' ' + ' '.join(argv) if argv else ''}` on "
+             f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
+             f"{os.cpu_count()} cores): each row one specimen (rock.seed {SEED}) at the scenes' defaults; phi from "
+             f"the confined test at 0 and 2000 psi (Mohr-Coulomb, Appendix B); UCS from the UCS test, T from the "
+             f"tension test.\n",
+             "| rock | micro-parameters | bond friction angle (deg) | joint friction | phi (deg) | UCS (MPa) | T (MPa) "
+             "| UCS/T | confined test (s) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for name in names:
+        t = load_material(name).targets
+        for label, (angle, micro) in variants(name).items():
+            (phi, wall), (ucs, _), (ten, _) = (got[(name, label, s)] for s in TESTS)
+            lines.append(f"| `{name}` | {label} | {angle:g} | {micro.friction:.3g} | {phi:.1f} | {ucs / 1e6:.2f} | "
+                         f"{ten / 1e6:.3f} | {ucs / ten:.1f} | {wall:.0f} |")
+        lines.append(f"| `{name}` | targets | | | {t.friction_angle:g} | {t.ucs / 1e6:.2f} | {t.tensile / 1e6:.3f} | "
+                     f"{t.ucs / t.tensile:.1f} | |")
+    return "\n".join(lines) + "\n"
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT))
+    argv = sys.argv[1:]
+    opts = {k: argv[argv.index(k) + 1] for k in ("--work", "--jobs") if k in argv}
+    work = Path(opts["--work"]) if "--work" in opts else Path(tempfile.mkdtemp(prefix="dempipe-fj-phi-"))
+    names = [a for i, a in enumerate(argv) if not a.startswith("--") and (i == 0 or argv[i - 1] not in opts)]
+    got = measure(names or ["weak1-fj", "strong-fj"], work, int(opts.get("--jobs", 1)))
+    TABLE.write_text(render(names or ["weak1-fj", "strong-fj"], got, argv))
+    print(f"wrote {TABLE}")
