@@ -518,7 +518,7 @@ def babatunde_rocks(folder: pathlib.Path, figure: pathlib.Path) -> str:
 
     # the specimen: the design's rock.seed factor (runs.csv's seed column is the replicates')
     runs = runs.assign(specimen=runs["rock_seed"] if "rock_seed" in runs else runs["seed"])
-    summary = []
+    summary, gains = [], []  # gains: (gain, its half-width) of every power at every WOB and rock
     for m in dict.fromkeys(runs["material"]):
         mine = runs[runs["material"] == m]
         amps = sorted(mine.loc[mine["amplitude_m"] > 0, "amplitude_m"].unique())
@@ -547,6 +547,7 @@ def babatunde_rocks(folder: pathlib.Path, figure: pathlib.Path) -> str:
                 a_mm = a * 1e3
                 g = r - b
                 per_mm.append((names[a], g / a_mm, hg_base / a_mm))
+                gains.append((g, hg_base))
                 drawn.setdefault(m, {}).setdefault(names[a], []).append(
                     (w, r / a_mm, h / a_mm, g / a_mm, hg_base / a_mm))
                 cells.append(f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / {g:+.3g} ± {hg_base:.2g} / "
@@ -577,6 +578,12 @@ def babatunde_rocks(folder: pathlib.Path, figure: pathlib.Path) -> str:
     lines += ["", "The seed's finding for each rock (Figs 6.16, 6.19, 6.20: proportional up to a WOB, the powers' "
               "order changing beyond it, 'independent of the rock type'), from the verdicts above in WOB order:", ""]
     lines += summary
+    judged = [(g, h) for g, h in gains if np.isfinite(g) and np.isfinite(h)]
+    if judged:
+        up, down = sum(g > h for g, h in judged), sum(g < -h for g, h in judged)
+        lines.append(f"* Over every rock, WOB and power: {up} of {len(judged)} gains resolved above 0 and {down} below "
+                     f"(95 % intervals: about {0.05 * len(judged):.1f} of {len(judged)} would fall outside by chance "
+                     f"with no effect at all).")
     draw_n_rop(drawn, f, figure)
     return "\n".join(lines) + "\n"
 
