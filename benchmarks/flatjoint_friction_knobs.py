@@ -10,8 +10,10 @@ calibration's pressures), a UCS and a tension test each, at the scenes' defaults
 
 writes benchmarks/flatjoint-friction-knobs.md. The changes: the bonded elements' own friction angle
 to 0 (the c + sigma tan(phi_b) of their shear strength: PFC's fj_fa, the knob Potyondy 2012 names
-for the angle), and the joints' friction x 0.6 (what `dempipe calibrate`'s friction step moves; on
-weak1-fj it is also the UCS/T knob, calibrate --flat-joint-ucs-knob joint_friction)."""
+for the angle), the joints' friction x 0.6 (what `dempipe calibrate`'s friction step moves; on
+weak1-fj it is also the UCS/T knob, calibrate --flat-joint-ucs-knob joint_friction), and the
+structure: the installation gap x 0.5 (fewer joints) and 2 elements a joint instead of 4 (less of
+the joint's bending resistance that makes the interlocking)."""
 from __future__ import annotations
 
 import datetime
@@ -36,18 +38,20 @@ def variants(name: str) -> dict:
 
     m = load_material(name)
     mi = Micro.of(m)
-    return {"as shipped": (m.bond.friction_angle, mi),
-            "bond friction angle 0 deg": (0.0, mi),
-            "joint friction x 0.6": (m.bond.friction_angle, _with(mi, friction=mi.friction * 0.6))}
+    return {"as shipped": ({}, mi),
+            "bond friction angle 0 deg": ({"friction_angle": 0.0}, mi),
+            "joint friction x 0.6": ({}, _with(mi, friction=mi.friction * 0.6)),
+            "installation gap x 0.5": ({"installation_gap_ratio": m.bond.installation_gap_ratio * 0.5}, mi),
+            "2 elements a joint": ({"segments": 2}, mi)}
 
 
-def material_file(name: str, angle: float, micro, path: Path) -> Path:
+def material_file(name: str, bond: dict, micro, path: Path) -> Path:
     from dempipe.calibrate import apply
     from dempipe.components.material import load_material
     from dempipe.runs import toml_text
 
     m = apply(load_material(name), micro)
-    m = m.model_copy(update={"bond": m.bond.model_copy(update={"friction_angle": angle})})
+    m = m.model_copy(update={"bond": m.bond.model_copy(update=bond)})
     path.write_text(toml_text(m))
     return path
 
@@ -60,8 +64,8 @@ def measure(names: list[str], work: Path, jobs: int) -> dict:
     work.mkdir(parents=True, exist_ok=True)
     tasks = []
     for name in names:
-        for i, (label, (angle, micro)) in enumerate(variants(name).items()):
-            path = material_file(name, angle, micro, work / f"{name}-{i}.toml")
+        for i, (label, (bond, micro)) in enumerate(variants(name).items()):
+            path = material_file(name, bond, micro, work / f"{name}-{i}.toml")
             tasks += [(name, label, scene, path) for scene in TESTS]
 
     def one(task):
@@ -85,16 +89,19 @@ def render(names: list[str], got: dict, argv: list[str]) -> str:
              f"{os.cpu_count()} cores): each row one specimen (rock.seed {SEED}) at the scenes' defaults; phi from "
              f"the confined test at 0 and 2000 psi (Mohr-Coulomb, Appendix B); UCS from the UCS test, T from the "
              f"tension test.\n",
-             "| rock | micro-parameters | bond friction angle (deg) | joint friction | phi (deg) | UCS (MPa) | T (MPa) "
-             "| UCS/T | confined test (s) |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| rock | micro-parameters | bond friction angle (deg) | joint friction | installation gap (R_min) | "
+             "elements a joint | phi (deg) | UCS (MPa) | T (MPa) | UCS/T | confined test (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name in names:
         t = load_material(name).targets
-        for label, (angle, micro) in variants(name).items():
+        b = load_material(name).bond
+        for label, (bond, micro) in variants(name).items():
             (phi, wall), (ucs, _), (ten, _) = (got[(name, label, s)] for s in TESTS)
-            lines.append(f"| `{name}` | {label} | {angle:g} | {micro.friction:.3g} | {phi:.1f} | {ucs / 1e6:.2f} | "
-                         f"{ten / 1e6:.3f} | {ucs / ten:.1f} | {wall:.0f} |")
-        lines.append(f"| `{name}` | targets | | | {t.friction_angle:g} | {t.ucs / 1e6:.2f} | {t.tensile / 1e6:.3f} | "
+            lines.append(f"| `{name}` | {label} | {bond.get('friction_angle', b.friction_angle):g} | "
+                         f"{micro.friction:.3g} | {bond.get('installation_gap_ratio', b.installation_gap_ratio):g} | "
+                         f"{bond.get('segments', b.segments)} | {phi:.1f} | {ucs / 1e6:.2f} | {ten / 1e6:.3f} | "
+                         f"{ucs / ten:.1f} | {wall:.0f} |")
+        lines.append(f"| `{name}` | targets | | | | | {t.friction_angle:g} | {t.ucs / 1e6:.2f} | {t.tensile / 1e6:.3f} | "
                      f"{t.ucs / t.tensile:.1f} | |")
     return "\n".join(lines) + "\n"
 
