@@ -488,13 +488,32 @@ def seed_pattern(kinds: list[str]) -> str:
     return "not held in the seed's order (" + ", ".join(k or "-" for k in kinds) + ", by WOB)"
 
 
+def gain_interval(table: list[float], base: list[float]) -> tuple[float, float]:
+    """The table's mean ROP less the base's, and its 95 % half-width from the specimens' scatter:
+    Welch's t interval when both stand on two or more specimens; a table on one specimen against a
+    base on n carries the base's scatter twice, t(n-1) s sqrt(1 + 1/n) (one specimen measures no
+    scatter of its own, so the table's is taken as the base's); nan when the base has one."""
+    nt, nb = len(table), len(base)
+    if nt == 0 or nb == 0:
+        return math.nan, math.nan
+    g = float(np.mean(table) - np.mean(base))
+    if nb < 2:
+        return g, math.nan
+    vb = float(np.var(base, ddof=1)) / nb
+    if nt == 1:
+        return g, float(stats.t.ppf(0.975, nb - 1) * math.sqrt(vb * nb) * math.sqrt(1 + 1 / nb))
+    vt = float(np.var(table, ddof=1)) / nt
+    if vt + vb == 0:
+        return g, 0.0
+    df = (vt + vb) ** 2 / (vt ** 2 / (nt - 1) + vb ** 2 / (nb - 1))
+    return g, float(stats.t.ppf(0.975, df) * math.sqrt(vt + vb))
+
+
 def babatunde_rocks(folder: pathlib.Path, figure: pathlib.Path) -> str:
     """Figs 6.16, 6.19, 6.20: per rock, the table-less base on several specimens (rock.seed) and each
     power on one, every run's whole cut past its entry (`whole_cut`), and the figures: per rock, n-ROP
     and the gain per mm against WOB for each power (the png at `figure`). The base is the seeds' mean ±
-    the Student t interval of their scatter; a table run stands on one specimen, so its gain over the
-    base carries that scatter twice: t(n-1) s sqrt(1 + 1/n), s the base seeds' standard deviation
-    (the table's own scatter taken as the base's: one specimen a power measures no other)."""
+    the Student t interval of their scatter; a power's gain over it is `gain_interval`'s."""
     runs, x_hi, cuts = whole_cuts(folder)
     spec = tomllib.loads((folder / "study.toml").read_text())
     sets = dict(o.split("=", 1) for o in spec.get("set", []))
@@ -507,10 +526,11 @@ def babatunde_rocks(folder: pathlib.Path, figure: pathlib.Path) -> str:
     lines += [f"ROP in m/h (Appendix C: the cutter's mean depth of cut over the time), over every run's cut from "
               f"{ENTRY * 1e3:.0f} mm to {x_hi * 1e3:.0f} mm whether or not it held a steady window; the table at {f:g} Hz. "
               f"No table: each specimen's ROP ± its batch-means 95 % half-width, then their mean ± the Student t 95 % "
-              f"interval of their scatter (n). Each power: ROP ± batch-means half-width / n-ROP = ROP / A (m/h per mm, "
-              f"Babatunde's normalisation) / gain over the base's mean ± t(n-1) s sqrt(1 + 1/n) (s the base "
-              f"specimens' standard deviation: one specimen against the mean of n) / gain per mm of amplitude. "
-              f"'-': the deck did not run to its end.", ""]
+              f"interval of their scatter (n). Each power: ROP ± its batch-means half-width on one specimen, or the "
+              f"specimens' mean ± their t interval (n) / n-ROP = ROP / A (m/h per mm, Babatunde's normalisation) / gain "
+              f"over the base's mean ± on one specimen t(n-1) s sqrt(1 + 1/n) (s the base specimens' standard "
+              f"deviation: one specimen against the mean of n), on several Welch's t interval / gain per mm of "
+              f"amplitude. '-': the deck did not run to its end.", ""]
 
     def rop(run):
         c = cuts.get(run)
@@ -535,24 +555,23 @@ def babatunde_rocks(folder: pathlib.Path, figure: pathlib.Path) -> str:
             base = {k: rop(r) for k, r in zip(plain["specimen"], plain["run"])}
             values = [v for v, _ in base.values() if np.isfinite(v)]
             b, hb, nb = level(values)
-            hg_base = (stats.t.ppf(0.975, nb - 1) * np.std(values, ddof=1) * math.sqrt(1 + 1 / nb)
-                       if nb >= 2 else math.nan)
             cells, per_mm = [], []
             for a in amps:
-                sel = at[at["amplitude_m"] == a]
-                r, h = rop(sel["run"].iloc[0]) if len(sel) == 1 else (math.nan, math.nan)
-                if not np.isfinite(r):
+                table = [rop(run) for run in at.loc[at["amplitude_m"] == a, "run"]]
+                table = [(v, h) for v, h in table if np.isfinite(v)]
+                if not table:
                     cells.append("-")
                     continue
+                # one specimen: its own batch-means interval; several: the t interval of their scatter
+                r, h, nt = (table[0][0], table[0][1], 1) if len(table) == 1 else level([v for v, _ in table])
                 a_mm = a * 1e3
-                g = r - b
-                per_mm.append((names[a], g / a_mm, hg_base / a_mm))
-                gains.append((g, hg_base))
-                drawn.setdefault(m, {}).setdefault(names[a], []).append(
-                    (w, r / a_mm, h / a_mm, g / a_mm, hg_base / a_mm))
-                cells.append(f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / {g:+.3g} ± {hg_base:.2g} / "
-                             f"{g / a_mm:+.3g} ± {hg_base / a_mm:.2g}" if np.isfinite(g) else
-                             f"{r:.3g} ± {h:.2g} / {r / a_mm:.3g} / - / -")
+                g, hg = gain_interval([v for v, _ in table], values)
+                per_mm.append((names[a], g / a_mm, hg / a_mm))
+                gains.append((g, hg))
+                drawn.setdefault(m, {}).setdefault(names[a], []).append((w, r / a_mm, h / a_mm, g / a_mm, hg / a_mm))
+                rop_cell = f"{r:.3g} ± {h:.2g}" + (f" ({nt})" if nt > 1 else "")
+                cells.append(f"{rop_cell} / {r / a_mm:.3g} / {g:+.3g} ± {hg:.2g} / {g / a_mm:+.3g} ± {hg / a_mm:.2g}"
+                             if np.isfinite(g) else f"{rop_cell} / {r / a_mm:.3g} / - / -")
             base_cells = [f"{base[k][0]:.3g} ± {base[k][1]:.2g}" if k in base and np.isfinite(base[k][0]) else "-"
                           for k in seeds]
             lines.append("| " + " | ".join([f"{w / 1e3:g}", *base_cells, fmt(b, hb, nb), *cells]) + " |")

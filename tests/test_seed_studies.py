@@ -152,7 +152,10 @@ def test_the_built_in_studies_are_the_seed_s_levels():
         mine = [p for p in rocks.points if p["material"] == m]
         assert {(p["wob_N_per_m"], p["amplitude_m"]) for p in mine} == column
         assert sorted(p["rock_seed"] for p in mine if p["amplitude_m"] == 0) == sorted([1, 2, 3] * len(wobs))
-        assert all(p["rock_seed"] == 1 for p in mine if p["amplitude_m"] > 0)
+        # each power on seed 1; at the top WOB, where every rock cuts, on the three specimens too
+        top = max(wobs)
+        assert all(p["rock_seed"] == 1 for p in mine if p["amplitude_m"] > 0 and p["wob_N_per_m"] < top)
+        assert sorted(p["rock_seed"] for p in mine if p["amplitude_m"] > 0 and p["wob_N_per_m"] == top) == [1, 1, 1, 2, 2, 2, 3, 3, 3]
     # the same scenario, the same run folder: babatunde-study's 45 Hz medium-fj runs are this study's
     shared = {t.resolved.name for t in babatunde.tasks} & {t.resolved.name for t in rocks.tasks}
     assert len(shared) == len(column)
@@ -212,3 +215,17 @@ def test_the_seed_s_vibration_finding_is_read_from_the_gains_per_mm():
     assert module.seed_pattern(["differs", "proportional"]).startswith("not held")
     assert module.seed_pattern(["proportional", "proportional"]).startswith("not held")  # never beyond a WOB
     assert module.seed_pattern(["not shown", ""]).startswith("not shown")
+
+
+def test_a_gain_over_the_table_less_base_carries_both_scatters():
+    """gain_interval on hand values: one table specimen against three base ones, t(2) s sqrt(1 + 1/3);
+    two against three, Welch (its degrees of freedom by Welch-Satterthwaite, worked by hand)."""
+    from scipy import stats
+
+    module = report_module()
+    g, h = module.gain_interval([1.0], [0.0, 2.0, 4.0])  # base mean 2, s = 2
+    assert g == -1.0 and h == pytest.approx(stats.t.ppf(0.975, 2) * 2.0 * math.sqrt(4 / 3), rel=1e-12)
+    g, h = module.gain_interval([1.0, 3.0], [0.0, 2.0, 4.0])  # s_t^2 / 2 = 1, s_b^2 / 3 = 4/3
+    df = (7 / 3) ** 2 / (1 / 1 + (4 / 3) ** 2 / 2)
+    assert g == 0.0 and h == pytest.approx(stats.t.ppf(0.975, df) * math.sqrt(7 / 3), rel=1e-12)
+    assert math.isnan(module.gain_interval([1.0], [2.0])[1])  # a base on one specimen: no scatter to carry
