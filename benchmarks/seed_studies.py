@@ -520,8 +520,8 @@ def babatunde_rocks(folder: pathlib.Path, figure: pathlib.Path) -> str:
     f = float(sets.get("shaking.frequency", "nan"))
     lines = header("babatunde-rocks", folder, f" --figure {figure}")
     lines += [f"Figures 6.16, 6.19 and 6.20 as dempipe draws them: `benchmarks/{figure.name}` (written with this file; "
-              f"top: n-ROP against WOB, each run's batch-means interval over A; bottom: the gain per mm of amplitude, "
-              f"the interval of the base's scatter).", ""]
+              f"top: n-ROP against WOB, the ROP's interval over A (below); bottom: the gain per mm of amplitude, with "
+              f"its interval).", ""]
     drawn = {}  # rock -> power -> [(WOB, n-ROP, its half-width, gain per mm, its half-width)]
     lines += [f"ROP in m/h (Appendix C: the cutter's mean depth of cut over the time), over every run's cut from "
               f"{ENTRY * 1e3:.0f} mm to {x_hi * 1e3:.0f} mm whether or not it held a steady window; the table at {f:g} Hz. "
