@@ -64,7 +64,8 @@ def same_table(a: pd.DataFrame, b: pd.DataFrame) -> None:
     (("+ stress_fraction\"", "+ stress_fractio\""), "surfaces[0].formula"),
     (('summary =', 'colour = 1\nsummary ='), "colour"),                                # unknown key
     (('summary =', 'replicates = 0\nsummary ='), "replicates"),
-    # a factor named as runs.csv's own columns (its parquet refuses a repeated name): named, with what is allowed
+    # a factor named as runs.csv's own columns (runs.csv would hold the name twice, read back as seed and
+    # seed.1, the replicate's value overwritten by the factor's): named, with what is allowed
     (("[factors.stress_fraction]", "[factors.seed]"), "factors.seed"),
     (("[factors.stress_fraction]", "[factors.replicate]"), "factors.replicate"),
     (("[factors.stress_fraction]", "[factors.state]"), "factors.state"),
