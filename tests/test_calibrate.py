@@ -188,11 +188,14 @@ def test_flat_joint_knobs_are_the_joints_friction_and_fractions():
 def test_the_time_budget_stops_the_test_running_when_it_is_spent(tmp_path, cache_dir):
     """--max-time is a hard limit: the test still running when it is spent is stopped (its folder
     failed, named), and the calibration ends with what it had, saying why. The budget covers every
-    deck of the test: the first test's specimen (a fresh one, >2 s at this size) is where it runs out."""
+    deck of the test: the first test's specimen (a fresh one) is where it runs out. At 1 mm disks the
+    specimen and its test once ended inside the 2 s (a clean CI, 2026-12-24: the budget then ran out
+    between tests, "1 tests run", nothing stopped); at 0.5 mm the specimen has 4x the disks and took
+    several seconds (the medium's UCS test at this size ~16 s: benchmarks/materials-scatter.md)."""
     from dempipe.plugin import plugin_path
 
     plugin_path(quiet=True)  # a first use compiles the plugin (~10 s): not the calibration's time
-    plan = CalibrationPlan(min_diameter=1e-3, budget=3, steps=("stiffness",), rounds=1, max_wall_s=2.0)
+    plan = CalibrationPlan(min_diameter=5e-4, budget=3, steps=("stiffness",), rounds=1, max_wall_s=2.0)
     result, material, folder = calibrate("medium", plan, RunOptions(runs_dir=tmp_path / "runs", cache_dir=tmp_path / "cache"),
                                          folder=tmp_path / "cal", echo=lambda s: None)
     assert "time budget of 2 s is spent" in result["stop"] and "was stopped" in result["stop"]
