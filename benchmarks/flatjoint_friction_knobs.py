@@ -26,8 +26,6 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE = ROOT / "benchmarks" / "flatjoint-friction-knobs.md"
-PSI = 6894.757  # Pa
-PRESSURES = (0.0, 2000 * PSI)  # the calibration plan's (dempipe.calibrate.CalibrationPlan.pressures)
 SEED = 1
 TESTS = {"ccs": "friction_angle_deg", "ucs": "ucs_Pa", "tension": "tensile_strength_Pa"}
 
@@ -57,9 +55,11 @@ def material_file(name: str, bond: dict, micro, path: Path) -> Path:
 
 
 def measure(names: list[str], work: Path, jobs: int) -> dict:
+    from dempipe.calibrate import CalibrationPlan
     from dempipe.runs import execute
     from dempipe.scenes import RunOptions
 
+    pressures = CalibrationPlan().pressures  # the friction step's confined test, as the calibration runs it
     opts = RunOptions(runs_dir=work / "runs", cache_dir=work / "cache")
     work.mkdir(parents=True, exist_ok=True)
     tasks = []
@@ -70,7 +70,7 @@ def measure(names: list[str], work: Path, jobs: int) -> dict:
 
     def one(task):
         name, label, scene, path = task
-        extra = [f"confinement.pressures=[{', '.join(repr(p) for p in PRESSURES)}]"] if scene == "ccs" else []
+        extra = [f"confinement.pressures=[{', '.join(repr(float(p)) for p in pressures)}]"] if scene == "ccs" else []
         run = execute(scene, [f"material={path}", f"rock.seed={SEED}", *extra], opts)
         value = run.metrics[TESTS[scene]]
         print(f"{name} {label}: {scene} {value:.4g} ({run.metrics.get('wall_time_s', 0):.0f} s)", flush=True)

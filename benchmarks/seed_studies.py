@@ -33,6 +33,7 @@ import pandas as pd
 from scipy import stats
 
 from dempipe.analysis.regression import fit_response_surface
+from dempipe.analysis.steady import welch_difference
 from dempipe.io.fix_print import read_fix_print
 
 PSI = 6894.757  # Pa
@@ -499,14 +500,9 @@ def gain_interval(table: list[float], base: list[float]) -> tuple[float, float]:
     g = float(np.mean(table) - np.mean(base))
     if nb < 2:
         return g, math.nan
-    vb = float(np.var(base, ddof=1)) / nb
     if nt == 1:
-        return g, float(stats.t.ppf(0.975, nb - 1) * math.sqrt(vb * nb) * math.sqrt(1 + 1 / nb))
-    vt = float(np.var(table, ddof=1)) / nt
-    if vt + vb == 0:
-        return g, 0.0
-    df = (vt + vb) ** 2 / (vt ** 2 / (nt - 1) + vb ** 2 / (nb - 1))
-    return g, float(stats.t.ppf(0.975, df) * math.sqrt(vt + vb))
+        return g, float(stats.t.ppf(0.975, nb - 1) * np.std(base, ddof=1) * math.sqrt(1 + 1 / nb))
+    return welch_difference(table, base)
 
 
 def babatunde_rocks(folder: pathlib.Path, figure: pathlib.Path) -> str:

@@ -17,9 +17,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
-from .steady import Interval, student_ci
+from .steady import Interval, student_ci, welch_difference
 
 __all__ = ["SeamSignature", "seam_signature"]
 
@@ -50,13 +49,5 @@ def seam_signature(x, values, seams, band: float, level: float = 0.95) -> SeamSi
     near_means = [s.mean() for s in near if s.size]
     far_means = [s.mean() for s in far if s.size]
     n, f = student_ci(near_means, level), student_ci(far_means, level)
-    if n.batches < 2 or f.batches < 2:
-        return SeamSignature(n, f, n.value - f.value, float("inf"))
-    # Welch: the two sides' standard errors and the Welch-Satterthwaite degrees of freedom
-    se_n2 = np.var(near_means, ddof=1) / len(near_means)
-    se_f2 = np.var(far_means, ddof=1) / len(far_means)
-    se = float(np.sqrt(se_n2 + se_f2))
-    dof = (se_n2 + se_f2) ** 2 / (se_n2 ** 2 / (len(near_means) - 1) + se_f2 ** 2 / (len(far_means) - 1)) \
-        if se > 0 else 1.0
-    half = float(stats.t.ppf(0.5 + level / 2, dof) * se)
+    _, half = welch_difference(near_means, far_means, level)
     return SeamSignature(n, f, n.value - f.value, half)

@@ -25,7 +25,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-__all__ = ["MSER_BATCH", "N_BATCHES", "Interval", "mser_truncation", "ratio_ci", "mean_ci", "student_ci"]
+__all__ = ["MSER_BATCH", "N_BATCHES", "Interval", "mser_truncation", "ratio_ci", "mean_ci", "student_ci",
+           "welch_difference"]
 
 MSER_BATCH = 5  # MSER-5 (White, Cobb & Spratt 2000)
 N_BATCHES = 20  # Schmeiser (1982): 10 to 30 batches
@@ -153,3 +154,19 @@ def student_ci(values, level: float = 0.95) -> Interval:
         return Interval(float(v[0]), float("inf"), 1.0, 1)
     half = float(stats.t.ppf(0.5 + level / 2, v.size - 1) * np.std(v, ddof=1) / np.sqrt(v.size))
     return Interval(float(v.mean()), half, float(v.size), int(v.size))
+
+
+def welch_difference(a, b, level: float = 0.95) -> tuple[float, float]:
+    """mean(a) - mean(b) of two sets of independent values and Welch's half-width of it (their
+    standard errors combined, t on the Welch-Satterthwaite degrees of freedom). A set of fewer than
+    two values gives an infinite half-width; two sets without scatter, 0."""
+    a, b = (np.asarray(v, dtype=float) for v in (a, b))
+    d = float(a.mean() - b.mean()) if a.size and b.size else float("nan")
+    if a.size < 2 or b.size < 2:
+        return d, float("inf")
+    se_a2, se_b2 = np.var(a, ddof=1) / a.size, np.var(b, ddof=1) / b.size
+    se2 = float(se_a2 + se_b2)
+    if se2 == 0:
+        return d, 0.0
+    dof = se2 ** 2 / (se_a2 ** 2 / (a.size - 1) + se_b2 ** 2 / (b.size - 1))
+    return d, float(stats.t.ppf(0.5 + level / 2, dof) * np.sqrt(se2))

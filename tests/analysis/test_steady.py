@@ -103,3 +103,16 @@ def test_student_interval_of_replicates():
     assert iv.half_width == pytest.approx(4.302652729749462 / np.sqrt(3), rel=1e-9)
     assert steady.student_ci([5.0]).half_width == float("inf")  # one replicate bounds nothing
     assert steady.student_ci([1.0, float("nan"), 3.0]).batches == 2  # failed replicates are not counted
+
+
+def test_welch_difference_by_hand():
+    """[1, 3] against [0, 2, 4]: difference 0; standard errors squared 2/2 = 1 and 4/3; Welch-Satterthwaite
+    dof (7/3)^2 / (1/1 + (4/3)^2/2) = 2.882; half-width t(0.975, 2.882) sqrt(7/3)."""
+    from scipy import stats
+
+    d, h = steady.welch_difference([1.0, 3.0], [0.0, 2.0, 4.0])
+    dof = (7 / 3) ** 2 / (1 + (4 / 3) ** 2 / 2)
+    assert d == 0.0 and h == pytest.approx(stats.t.ppf(0.975, dof) * (7 / 3) ** 0.5, rel=1e-12)
+    assert steady.welch_difference([5.0, 7.0], [1.0, 2.0, 3.0])[0] == 4.0  # the means' difference, a - b
+    assert steady.welch_difference([1.0], [0.0, 2.0]) == (0.0, float("inf"))  # one value bounds nothing
+    assert steady.welch_difference([2.0, 2.0], [1.0, 1.0]) == (1.0, 0.0)  # no scatter: no interval
