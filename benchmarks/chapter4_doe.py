@@ -2,14 +2,16 @@
 
     python benchmarks/chapter4_doe.py SWEEP_FOLDER [TABLE_4_1.csv] > benchmarks/chapter4-doe.md
 
-SWEEP_FOLDER: a finished `dempipe study sweep chapter4-doe ...` (its sweep.csv and study.toml).
+SWEEP_FOLDER: a finished `dempipe study sweep chapter4-doe ...` (its runs.csv and study.toml).
 Both tables are fitted with the same formula, Eq. 4.2's (`dempipe.analysis.regression.EQ_4_2`), in
 the seed's units (MSE in MPa, vertical load in kN per m, vx in m/s, mass in kg in the linear term
 and t in the interaction), so each coefficient stands beside the seed's with both 95 % intervals
-(t, on each table's residual), and the same terms fitted to the depth of cut. The seed's trends
-(4.3: DOC up with the load and down with vx; MSE up with the load) are read from the fitted
-coefficients: held (the interval excludes 0 on the seed's side), not resolved (it holds 0), or
-reversed."""
+(t, on each table's residual), and the same terms fitted to the depth of cut. dempipe's fit takes
+every finished cut as a row (a replicated design: the residual then holds the seed-to-seed scatter
+as pure error, which a fit to the points' means would hide). The seed's trends (4.3: DOC up with
+the load and down with vx; MSE up with the load) are read from the fitted coefficients: held (the
+interval excludes 0 on the seed's side), not resolved (it holds 0), or reversed; and again on the
+first 1, 2, ... replicates of each point, which measures the fewest replicates that resolve each."""
 from __future__ import annotations
 
 import datetime
@@ -24,15 +26,20 @@ import pandas as pd
 from dempipe.analysis.regression import EQ_4_2, fit_response_surface
 
 DOC_FORMULA = EQ_4_2.replace("mse_MPa", "doc_mm")
+FORMULAS = (("mse_MPa", EQ_4_2), ("doc_mm", DOC_FORMULA))
 TRENDS = [("doc_mm", "vertical_load_kN", +1, "DOC up with the load"),
           ("doc_mm", "vx_m_per_s", -1, "DOC down with vx"),
           ("mse_MPa", "vertical_load_kN", +1, "MSE up with the load")]
+# a failed cut's reason, by the words the cutting scene's checks write (scenes/cutting.py)
+FAILURES = (("buried", "the cutter was buried"), ("no steady window", "no steady window"),
+            ("not steady", "not steady"))
 
 
-def seed_units(sweep: pd.DataFrame) -> pd.DataFrame:
-    """The sweep's finished points in Table 4-1's columns and units."""
-    done = sweep[sweep["state"] == "done"]
-    return pd.DataFrame({"vx_m_per_s": done["vx_m_per_s"], "cutter_mass_t": done["mass_kg_per_m"] / 1e3,
+def seed_units(runs: pd.DataFrame) -> pd.DataFrame:
+    """The finished cuts in Table 4-1's columns and units, with their point and replicate."""
+    done = runs[runs["state"] == "done"]
+    return pd.DataFrame({"point": done["point"], "replicate": done["replicate"],
+                         "vx_m_per_s": done["vx_m_per_s"], "cutter_mass_t": done["mass_kg_per_m"] / 1e3,
                          "vertical_load_kN": done["wob_N_per_m"] / 1e3, "mse_MPa": done["mse_x_Pa"] / 1e6,
                          "doc_mm": done["mean_doc_m"] * 1e3})
 
@@ -41,32 +48,84 @@ def verdict(fit, term: str, sign: int) -> str:
     c = fit.coefficients.loc[term]
     if c["ci_low"] > 0 or c["ci_high"] < 0:
         return "held" if (c["estimate"] > 0) == (sign > 0) else "reversed"
-    return "not resolved (the interval holds 0)"
+    return "not resolved"
+
+
+def failure_kind(reason: str) -> str:
+    text = " ".join(str(reason).split())
+    return next((kind for kind, words in FAILURES if words in text), "other")
+
+
+def fits_of(rows: pd.DataFrame) -> dict:
+    """Each response's fit, or the reason it could not be fitted."""
+    out = {}
+    for name, formula in FORMULAS:
+        try:
+            out[name] = fit_response_surface(rows, formula)
+        except ValueError as exc:
+            out[name] = str(exc)
+    return out
+
+
+def by_replicates(ours: pd.DataFrame, replicates: int) -> list[tuple[int, int, dict]]:
+    """(k, cuts, fits) on the first k replicates of every point, k = 1 .. replicates."""
+    return [(k, int((ours["replicate"] <= k).sum()), fits_of(ours[ours["replicate"] <= k]))
+            for k in range(1, replicates + 1)]
+
+
+def fewest(series: list[tuple[int, int, dict]], response: str, term: str, sign: int):
+    """The fewest replicates from which on the trend stays resolved (held or reversed) at every
+    larger k measured; None where the largest k does not resolve it."""
+    out = None
+    for k, _, fits in reversed(series):
+        fit = fits[response]
+        if isinstance(fit, str) or verdict(fit, term, sign) == "not resolved":
+            break
+        out = k
+    return out
+
+
+def _cell(fit, term: str, sign: int) -> str:
+    if isinstance(fit, str):
+        return "not fitted"
+    c = fit.coefficients.loc[term]
+    return f"{verdict(fit, term, sign)}: {c['estimate']:.3g} ({c['ci_low']:.3g} to {c['ci_high']:.3g})"
 
 
 def render(folder: pathlib.Path, table_4_1: pathlib.Path) -> str:
-    sweep = pd.read_csv(folder / "sweep.csv")
+    runs = pd.read_csv(folder / "runs.csv")
     study = tomllib.loads((folder / "study.toml").read_text())
-    ours, seed = seed_units(sweep), pd.read_csv(table_4_1)
-    failed = sweep[sweep["state"] != "done"]
+    replicates = int(study.get("replicates", 1))
+    ours, seed = seed_units(runs), pd.read_csv(table_4_1)
+    n_points = runs["point"].nunique()
     lines = [f"Written by `python benchmarks/chapter4_doe.py {folder} {table_4_1}` on "
              f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
              f"{os.cpu_count()} cores), from the sweep of `{study.get('scenario')}` with set = {study.get('set', [])}, "
-             f"{study.get('replicates', 1)} replicate(s) a point: {len(ours)} of {len(sweep)} points finished.", ""]
-    for _, row in failed.iterrows():
-        lines.append(f"* point {row['point']} (vx {row['vx_m_per_s']:g} m/s, {row['mass_kg_per_m'] / 1e3:g} t/m, "
-                     f"{row['wob_N_per_m'] / 1e3:g} kN/m) failed: {' '.join(str(row['reason']).split())[:200]}")
+             f"{replicates} replicate(s) a point: {len(ours)} of {len(runs)} cuts finished, on "
+             f"{ours['point'].nunique()} of {n_points} points; wall time of every cut summed "
+             f"{runs['wall_time_s'].sum() / 3600:.2f} h.", ""]
+    failed = runs[runs["state"] != "done"].assign(kind=lambda d: d["reason"].map(failure_kind))
     if len(failed):
+        kinds = [k for k, _ in FAILURES] + ["other"]
+        lines += ["The points where a cut failed (the reasons: runs.csv):", "",
+                  f"| point | vx (m/s) | mass (t/m) | WOB (kN/m) | cuts done | {' | '.join(kinds)} |",
+                  "|---|---|---|---|---|" + "---|" * len(kinds)]
+        for p, grp in failed.groupby("point"):
+            row = runs[runs["point"] == p].iloc[0]
+            done = int(((runs["point"] == p) & (runs["state"] == "done")).sum())
+            counts = grp["kind"].value_counts()
+            lines.append(f"| {p} | {row['vx_m_per_s']:g} | {row['mass_kg_per_m'] / 1e3:g} | "
+                         f"{row['wob_N_per_m'] / 1e3:g} | {done} of {replicates} | "
+                         + " | ".join(str(int(counts.get(k, 0))) for k in kinds) + " |")
         lines.append("")
-    fits = {}
-    for name, formula in (("mse_MPa", EQ_4_2), ("doc_mm", DOC_FORMULA)):
-        try:
-            fits[name] = (fit_response_surface(ours, formula), fit_response_surface(seed, formula))
-        except ValueError as exc:
-            lines.append(f"{name}: not fitted on dempipe's points: {exc}\n")
-    for name, (mine, theirs) in fits.items():
+    mine_all, theirs_all = fits_of(ours), fits_of(seed)
+    for name, _ in FORMULAS:
+        mine, theirs = mine_all[name], theirs_all[name]
+        if isinstance(mine, str):
+            lines.append(f"{name}: not fitted on dempipe's cuts: {mine}\n")
+            continue
         lines += [f"## `{mine.formula}`", "",
-                  f"dempipe: R^2 {mine.r_squared:.3f}, {mine.n_runs} points, residual sd {mine.residual_std:.3g}; "
+                  f"dempipe: R^2 {mine.r_squared:.3f}, {mine.n_runs} cuts, residual sd {mine.residual_std:.3g}; "
                   f"the seed's Table 4-1: R^2 {theirs.r_squared:.3f}, {theirs.n_runs} points, residual sd "
                   f"{theirs.residual_std:.3g}.", "",
                   "| term | dempipe (95 % CI) | seed, Table 4-1 refitted (95 % CI) | same sign |", "|---|---|---|---|"]
@@ -76,11 +135,19 @@ def render(folder: pathlib.Path, table_4_1: pathlib.Path) -> str:
                          f"{b['estimate']:.4g} ({b['ci_low']:.3g} to {b['ci_high']:.3g}) | "
                          f"{'yes' if (a['estimate'] > 0) == (b['estimate'] > 0) else 'no'} |")
         lines.append("")
-    lines += ["## The seed's trends", "", "| trend | dempipe | the seed's own table |", "|---|---|---|"]
+    series = by_replicates(ours, replicates)
+    head = " | ".join(f"first {k} ({n} cuts)" for k, n, _ in series)
+    lines += ["## The seed's trends, by the replicates they stand on", "",
+              "Each cell: the verdict, the term's estimate and its 95 % interval, fitted on the first k "
+              "replicates of every point (the last column: all of them).", "",
+              f"| trend | {head} | fewest replicates that resolve it | the seed's own table |",
+              "|---|" + "---|" * len(series) + "---|---|"]
     for response, term, sign, label in TRENDS:
-        if response in fits:
-            mine, theirs = fits[response]
-            lines.append(f"| {label} | {verdict(mine, term, sign)} | {verdict(theirs, term, sign)} |")
+        cells = " | ".join(_cell(fits[response], term, sign) for _, _, fits in series)
+        k = fewest(series, response, term, sign)
+        theirs = theirs_all[response]
+        lines.append(f"| {label} | {cells} | {k if k else f'more than {replicates}'} | "
+                     f"{verdict(theirs, term, sign)} |")
     return "\n".join(lines) + "\n"
 
 

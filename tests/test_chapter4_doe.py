@@ -1,0 +1,71 @@
+"""benchmarks/chapter4_doe.py on hand-built cuts: the fit takes every finished cut as a row, the
+trends' verdicts, and the fewest replicates that resolve each (issue 17 item 4). The responses
+are built so that each verdict is known without a fit: a response that depends on the load only
+through (x^2 - 2/3) (x the load coded -1, 0, 1) is orthogonal, over the full 3 x 3 x 3 design, to
+every term of Eq. 4.2, so its load coefficient is exactly 0 and its interval holds 0."""
+
+import importlib.util
+import itertools
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import tomli_w
+
+ROOT = Path(__file__).parent.parent
+spec = importlib.util.spec_from_file_location("chapter4_doe", ROOT / "benchmarks" / "chapter4_doe.py")
+doe = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(doe)
+TABLE_4_1 = ROOT.parent / "shared" / "reference" / "table_4_1_cutting_doe.csv"
+
+
+def cuts(replicate: int, mse_slope: float) -> list[dict]:
+    """27 finished cuts: DOC = 2 + 0.05 load - vx (+ a small orthogonal wobble: a residual to fit),
+    MSE = 30 + mse_slope (load - 60 kN/m) + 2 (x^2 - 2/3)."""
+    rows = []
+    for p, (vx, mass, wob) in enumerate(itertools.product([0.5, 1.0, 1.5], [2e3, 11e3, 20e3], [48e3, 60e3, 72e3])):
+        x = (wob - 60e3) / 12e3
+        wobble = x * x - 2.0 / 3.0
+        rows.append({"point": p + 1, "replicate": replicate, "seed": replicate, "vx_m_per_s": vx,
+                     "mass_kg_per_m": mass, "wob_N_per_m": wob, "state": "done", "reason": "", "wall_time_s": 60.0,
+                     "run": f"cutting-{p}-{replicate}",
+                     "mean_doc_m": (2.0 + 0.05 * wob / 1e3 - vx + 0.01 * wobble) / 1e3,
+                     "mse_x_Pa": (30.0 + mse_slope * (wob - 60e3) / 1e3 + 2.0 * wobble) * 1e6})
+    return rows
+
+
+def test_fewest_replicates_is_where_the_trend_stays_resolved():
+    flat = doe.fits_of(doe.seed_units(pd.DataFrame(cuts(1, 0.0))))
+    sloped = doe.fits_of(doe.seed_units(pd.DataFrame(cuts(1, 0.5))))
+    term, sign = "vertical_load_kN", +1
+    # the hand-built verdicts first: exactly 0 (holds 0), and a slope the wobble cannot hide
+    assert flat["mse_MPa"].coefficients.loc[term, "estimate"] == pytest.approx(0.0, abs=1e-9)
+    assert doe.verdict(flat["mse_MPa"], term, sign) == "not resolved"
+    assert doe.verdict(sloped["mse_MPa"], term, sign) == "held"
+    assert doe.verdict(flat["doc_mm"], "vx_m_per_s", -1) == "held"
+    series = lambda *fits: [(k + 1, 27 * (k + 1), f) for k, f in enumerate(fits)]
+    assert doe.fewest(series(flat, sloped, sloped), "mse_MPa", term, sign) == 2
+    assert doe.fewest(series(sloped, flat, sloped), "mse_MPa", term, sign) == 3  # must stay resolved
+    assert doe.fewest(series(sloped, flat), "mse_MPa", term, sign) is None
+    assert doe.fewest(series(flat, flat), "doc_mm", "vx_m_per_s", -1) == 1
+
+
+def test_the_report_fits_every_cut_and_counts_the_failures(tmp_path):
+    rows = cuts(1, 0.0) + cuts(2, 0.5) + cuts(3, 0.5)
+    reasons = {1: "cutting: the cutter was buried: its edge went 0.008 m below the surface",
+               2: "cutting: no drilling metrics: no steady window: MSER-5 finds depth of cut still in its warm-up",
+               3: "cutting: not steady: over the window the mean Fy is 3.11 x the WOB"}
+    for r in rows:  # point 5 fails in each replicate, each time for another reason
+        if r["point"] == 5:
+            r.update(state="failed", reason=reasons[r["replicate"]], mean_doc_m=None, mse_x_Pa=None)
+    pd.DataFrame(rows).to_csv(tmp_path / "runs.csv", index=False)
+    (tmp_path / "study.toml").write_text(tomli_w.dumps({"scenario": "cutting-demo", "replicates": 3}))
+    text = doe.render(tmp_path, TABLE_4_1)
+    assert "3 replicate(s) a point: 78 of 81 cuts finished, on 26 of 27 points" in text
+    assert "| 5 | 0.5 | 11 | 60 | 0 of 3 | 1 | 1 | 1 | 0 |" in text  # buried, no window, not steady, other
+    assert "dempipe: R^2" in text and ", 78 cuts," in text  # every finished cut a row, not 26 point means
+    trend = next(line for line in text.splitlines() if line.startswith("| MSE up with the load |"))
+    # first replicate alone: slope 0; the first two and three: the sloped cuts tip it
+    cells = [c.strip() for c in trend.strip("|").split("|")]
+    assert cells[1].startswith("not resolved") and cells[2].startswith("held") and cells[3].startswith("held")
+    assert cells[4] == "2" and cells[5] == "held"  # the seed's own table holds it
