@@ -56,6 +56,23 @@ def failure_kind(reason: str) -> str:
     return next((kind for kind, words in FAILURES if words in text), "other")
 
 
+def outcomes_by_level(runs: pd.DataFrame) -> list[str]:
+    """Each factor level's cuts by outcome. A buried cut is a censored depth of cut (deeper than the
+    cutter's face), not a missing one: the fits see only the finished cuts, so where burials
+    gather at one level the finished cuts there understate its depth."""
+    kinds = ["done"] + [k for k, _ in FAILURES] + ["other"]
+    kind = runs["state"].where(runs["state"] == "done", runs["reason"].map(failure_kind))
+    out = ["Every cut's outcome by factor level:", "",
+           "| factor | level | cuts | " + " | ".join(kinds) + " |", "|---|---|---|" + "---|" * len(kinds)]
+    for factor, scale, unit in (("vx_m_per_s", 1.0, "m/s"), ("mass_kg_per_m", 1e-3, "t/m"),
+                                ("wob_N_per_m", 1e-3, "kN/m")):
+        for level, grp in kind.groupby(runs[factor]):
+            counts = grp.value_counts()
+            out.append(f"| {factor} | {level * scale:g} {unit} | {len(grp)} | "
+                       + " | ".join(str(int(counts.get(k, 0))) for k in kinds) + " |")
+    return out + [""]
+
+
 def fits_of(rows: pd.DataFrame) -> dict:
     """Each response's fit, or the reason it could not be fitted."""
     out = {}
@@ -118,6 +135,7 @@ def render(folder: pathlib.Path, table_4_1: pathlib.Path) -> str:
                          f"{row['wob_N_per_m'] / 1e3:g} | {done} of {replicates} | "
                          + " | ".join(str(int(counts.get(k, 0))) for k in kinds) + " |")
         lines.append("")
+    lines += outcomes_by_level(runs)
     mine_all, theirs_all = fits_of(ours), fits_of(seed)
     for name, _ in FORMULAS:
         mine, theirs = mine_all[name], theirs_all[name]

@@ -63,6 +63,9 @@ def test_the_report_fits_every_cut_and_counts_the_failures(tmp_path):
     text = doe.render(tmp_path, TABLE_4_1)
     assert "3 replicate(s) a point: 78 of 81 cuts finished, on 26 of 27 points" in text
     assert "| 5 | 0.5 | 11 | 60 | 0 of 3 | 1 | 1 | 1 | 0 |" in text  # buried, no window, not steady, other
+    # the outcomes by level: vx 0.5 m/s holds point 5's three failures, one of each kind
+    assert "| vx_m_per_s | 0.5 m/s | 27 | 24 | 1 | 1 | 1 | 0 |" in text
+    assert "| vx_m_per_s | 1 m/s | 27 | 27 | 0 | 0 | 0 | 0 |" in text
     assert "dempipe: R^2" in text and ", 78 cuts," in text  # every finished cut a row, not 26 point means
     trend = next(line for line in text.splitlines() if line.startswith("| MSE up with the load |"))
     # first replicate alone: slope 0; the first two and three: the sloped cuts tip it
