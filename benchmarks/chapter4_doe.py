@@ -15,6 +15,7 @@ first 1, 2, ... replicates of each point, which measures the fewest replicates t
 from __future__ import annotations
 
 import datetime
+import math
 import os
 import pathlib
 import platform
@@ -30,6 +31,7 @@ FORMULAS = (("mse_MPa", EQ_4_2), ("doc_mm", DOC_FORMULA))
 TRENDS = [("doc_mm", "vertical_load_kN", +1, "DOC up with the load"),
           ("doc_mm", "vx_m_per_s", -1, "DOC down with vx"),
           ("mse_MPa", "vertical_load_kN", +1, "MSE up with the load")]
+MAX_PROJECTED = 10 ** 6  # an estimate of exactly 0: no number of replicates resolves it
 # a failed cut's reason, by the words the cutting scene's checks write (scenes/cutting.py)
 FAILURES = (("buried", "the cutter was buried"), ("no steady window", "no steady window"),
             ("not steady", "not steady"))
@@ -160,13 +162,33 @@ def render(folder: pathlib.Path, table_4_1: pathlib.Path) -> str:
               "replicates of every point (the last column: all of them).", "",
               f"| trend | {head} | fewest replicates that resolve it | the seed's own table |",
               "|---|" + "---|" * len(series) + "---|---|"]
+    per_replicate_h = runs["wall_time_s"].sum() / 3600 / replicates
+    projections = []
     for response, term, sign, label in TRENDS:
         cells = " | ".join(_cell(fits[response], term, sign) for _, _, fits in series)
         k = fewest(series, response, term, sign)
         theirs = theirs_all[response]
         lines.append(f"| {label} | {cells} | {k if k else f'more than {replicates}'} | "
                      f"{verdict(theirs, term, sign)} |")
+        fit = mine_all[response]
+        if k is None and not isinstance(fit, str):
+            need = projected_replicates(fit, term, replicates)
+            projections.append(f"* {label}: about {need} replicates a point, {need * per_replicate_h:.1f} h of cuts "
+                               f"(this sweep's {per_replicate_h:.2f} h a replicate, summed over its cuts)")
+    if projections:
+        lines += ["", "Where the trend is not resolved, the replicates that would resolve it if its estimate held "
+                  "(the interval narrows as one over the square root of the cuts, the share that finish as here):",
+                  "", *projections]
     return "\n".join(lines) + "\n"
+
+
+def projected_replicates(fit, term: str, replicates: int) -> int:
+    """Replicates a point at which the term's 95 % interval would just exclude 0, were its estimate
+    the truth: the half-width scales as 1 / sqrt(cuts), cuts as the replicates."""
+    c = fit.coefficients.loc[term]
+    half = (c["ci_high"] - c["ci_low"]) / 2
+    est = abs(c["estimate"])
+    return math.ceil(replicates * (half / est) ** 2 - 1e-9) if est > 0 else MAX_PROJECTED  # 1e-9: round-off
 
 
 if __name__ == "__main__":

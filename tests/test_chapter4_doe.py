@@ -72,3 +72,10 @@ def test_the_report_fits_every_cut_and_counts_the_failures(tmp_path):
     cells = [c.strip() for c in trend.strip("|").split("|")]
     assert cells[1].startswith("not resolved") and cells[2].startswith("held") and cells[3].startswith("held")
     assert cells[4] == "2" and cells[5] == "held"  # the seed's own table holds it
+
+
+def test_the_projected_replicates_narrow_the_interval_to_the_estimate():
+    """Estimate 0.1, half-width 0.3 on 4 replicates: the half-width must shrink 3x, so 9 x 4 = 36."""
+    class Fit:
+        coefficients = pd.DataFrame({"estimate": [0.1], "ci_low": [-0.2], "ci_high": [0.4]}, index=["x"])
+    assert doe.projected_replicates(Fit, "x", 4) == 36
