@@ -7,7 +7,8 @@ Each folder given (a `dempipe calibrate` output folder) has its summary.json cop
 benchmarks/calibrations/<material>-<time>.json; then every summary there is tabulated, pass by pass
 in time order, into benchmarks/calibration-budget.md. A pass "ships" when its kept
 micro-parameters are those of the shipped material file; a rock's tests to the shipped file are
-the passes up to and including the last one that ships (each later pass started from the file the
+the passes up to and including the last one that ships, and the pass that wrote it is the first of
+the last unbroken run of passes that ship (a later one ended where it began) (each later pass started from the file the
 one before wrote, as the material files' comments tell)."""
 from __future__ import annotations
 
@@ -71,12 +72,17 @@ def render() -> str:
                          f"{100 * plan['tolerance']:.0f} % | {s['tests']} | {s['tests_reused']} | {s['wall_time_s']:.0f} | "
                          f"{worst:.2f} | {s['stop']} | {'yes' if ships(s) else 'no'} |")
         if shipping:
-            last = rows[shipping[-1]][1]
+            # the pass that wrote the file: the first of the last unbroken run of passes that keep
+            # its parameters (a later one that ends where it began is a re-run, counted in the total)
+            first = shipping[-1]
+            while first - 1 in shipping:
+                first -= 1
+            last = rows[first][1]
             upto = rows[: shipping[-1] + 1]
             totals.append((name, last["tests"], last["wall_time_s"], len(upto), sum(s["tests"] for _, s in upto)))
     lines += ["", "The pass that wrote the shipped file started from the file the pass before it wrote (or, for the "
               "first, the rock's earlier file); all passes: every pass listed above up to it, failed ones included.", "",
-              "| rock | tests of the pass that ships | its wall time (s) | within the issue's 25 tests | passes listed up to it | their tests |",
+              "| rock | tests of the pass that wrote the shipped file | its wall time (s) | within the issue's 25 tests | passes listed up to it | their tests |",
               "|---|---|---|---|---|---|"]
     for name, tests, wall, n, all_tests in totals:
         lines.append(f"| `{name}` | {tests} | {wall:.0f} | {'yes' if tests <= 25 else '**no**'} | {n} | {all_tests} |")

@@ -93,12 +93,17 @@ def by_replicates(ours: pd.DataFrame, replicates: int) -> list[tuple[int, int, d
 
 
 def fewest(series: list[tuple[int, int, dict]], response: str, term: str, sign: int):
-    """The fewest replicates from which on the trend stays resolved (held or reversed) at every
-    larger k measured; None where the largest k does not resolve it."""
+    """The fewest replicates from which on the trend keeps the verdict of all of them (held, or
+    reversed) at every larger k measured; None where all of them do not resolve it."""
+    def said(fit) -> str:
+        return "not fitted" if isinstance(fit, str) else verdict(fit, term, sign)
+
+    final = said(series[-1][2][response])
+    if final in ("not fitted", "not resolved"):
+        return None
     out = None
     for k, _, fits in reversed(series):
-        fit = fits[response]
-        if isinstance(fit, str) or verdict(fit, term, sign) == "not resolved":
+        if said(fits[response]) != final:
             break
         out = k
     return out
@@ -159,7 +164,8 @@ def render(folder: pathlib.Path, table_4_1: pathlib.Path) -> str:
     head = " | ".join(f"first {k} ({n} cuts)" for k, n, _ in series)
     lines += ["## The seed's trends, by the replicates they stand on", "",
               "Each cell: the verdict, the term's estimate and its 95 % interval, fitted on the first k "
-              "replicates of every point (the last column: all of them).", "",
+              "replicates of every point (rock.seed 1 to k; the cuts of them that finished in brackets; the "
+              "last column: all of them). The fewest replicates is so in this order of the seeds.", "",
               f"| trend | {head} | fewest replicates that resolve it | the seed's own table |",
               "|---|" + "---|" * len(series) + "---|---|"]
     per_replicate_h = runs["wall_time_s"].sum() / 3600 / replicates
@@ -173,11 +179,13 @@ def render(folder: pathlib.Path, table_4_1: pathlib.Path) -> str:
         fit = mine_all[response]
         if k is None and not isinstance(fit, str):
             need = projected_replicates(fit, term, replicates)
-            projections.append(f"* {label}: about {need} replicates a point, {need * per_replicate_h:.1f} h of cuts "
+            projections.append(f"* {label}: none (its estimate is 0)" if need == MAX_PROJECTED else
+                               f"* {label}: about {need} replicates a point, {need * per_replicate_h:.1f} h of cuts "
                                f"(this sweep's {per_replicate_h:.2f} h a replicate, summed over its cuts)")
     if projections:
         lines += ["", "Where the trend is not resolved, the replicates that would resolve it if its estimate held "
-                  "(the interval narrows as one over the square root of the cuts, the share that finish as here):",
+                  "(the interval narrows as one over the square root of the cuts, the share that finish as here; "
+                  "the t quantile, which falls as cuts are added, is held, so this errs high):",
                   "", *projections]
     return "\n".join(lines) + "\n"
 

@@ -33,15 +33,20 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 SEEDS = (1, 2, 3)
-CLIMB = 0.10  # a highest stress this far above a reading is counted as a climb past it
+CLIMB = 0.10  # a highest stress this far above a reading is a climb past it (first_peak's 10 % fall)
+
+
+HOLD = 5  # samples the dilation must last: one noisy sample of the gauge does not end the reading
 
 
 def before_dilation(axial_strain, axial_stress, lateral_strain) -> int:
     """Index of the highest stress before the lateral strain's magnitude first exceeds the axial
-    strain (the specimen's area above its initial one); the last sample's where it never does."""
+    strain for HOLD samples running (the specimen's area above its initial one); the last
+    sample's where it never does."""
     eps, sig, lat = (np.asarray(a, dtype=float) for a in (axial_strain, axial_stress, lateral_strain))
-    apart = np.nonzero((-lat > eps) & (eps > 0))[0]
-    end = int(apart[0]) if apart.size else sig.size
+    apart = ((-lat > eps) & (eps > 0)).astype(int)
+    held = np.nonzero(np.convolve(apart, np.ones(HOLD, dtype=int), mode="valid") == HOLD)[0]
+    end = int(held[0]) if held.size else sig.size
     return int(np.nanargmax(sig[:max(end, 1)]))
 
 
@@ -51,7 +56,7 @@ def readings(series) -> dict:
     eps, sig, lat = (series[k].to_numpy() for k in ("axial_strain", "axial_stress", "lateral_strain"))
     top, first, dil = int(np.nanargmax(sig)), lab.first_peak(sig), before_dilation(eps, sig, lat)
     return {"ucs": sig[top], "ucs_strain": eps[top], "first": sig[first], "first_strain": eps[first],
-            "dilation": sig[dil], "lat_ratio": -lat[top] / eps[top]}
+            "dilation": sig[dil], "lat_ratio": -lat[top] / eps[top] if eps[top] > 0 else float("nan")}
 
 
 def measure(work: Path, jobs: int) -> list[tuple[str, int, dict]]:

@@ -39,7 +39,7 @@ def test_fewest_replicates_is_where_the_trend_stays_resolved():
     sloped = doe.fits_of(doe.seed_units(pd.DataFrame(cuts(1, 0.5))))
     term, sign = "vertical_load_kN", +1
     # the hand-built verdicts first: exactly 0 (holds 0), and a slope the wobble cannot hide
-    assert flat["mse_MPa"].coefficients.loc[term, "estimate"] == pytest.approx(0.0, abs=1e-9)
+    assert flat["mse_MPa"].coefficients.loc[term, "estimate"] == pytest.approx(0.0, abs=1e-9)  # round-off of 0
     assert doe.verdict(flat["mse_MPa"], term, sign) == "not resolved"
     assert doe.verdict(sloped["mse_MPa"], term, sign) == "held"
     assert doe.verdict(flat["doc_mm"], "vx_m_per_s", -1) == "held"
@@ -48,6 +48,12 @@ def test_fewest_replicates_is_where_the_trend_stays_resolved():
     assert doe.fewest(series(sloped, flat, sloped), "mse_MPa", term, sign) == 3  # must stay resolved
     assert doe.fewest(series(sloped, flat), "mse_MPa", term, sign) is None
     assert doe.fewest(series(flat, flat), "doc_mm", "vx_m_per_s", -1) == 1
+    # a trend reversed on the first replicates and held on all of them is held from where it turns
+    assert doe.verdict(sloped["mse_MPa"], term, -1) == "reversed"
+    assert doe.fewest(series(sloped, sloped, sloped), "mse_MPa", term, -1) == 1  # reversed throughout
+    reversed_then_held = [(1, 27, sloped), (2, 54, doe.fits_of(doe.seed_units(pd.DataFrame(cuts(1, -0.5)))))]
+    assert doe.verdict(reversed_then_held[1][2]["mse_MPa"], term, -1) == "held"
+    assert doe.fewest(reversed_then_held, "mse_MPa", term, -1) == 2
 
 
 def test_the_report_fits_every_cut_and_counts_the_failures(tmp_path):
@@ -60,6 +66,8 @@ def test_the_report_fits_every_cut_and_counts_the_failures(tmp_path):
             r.update(state="failed", reason=reasons[r["replicate"]], mean_doc_m=None, mse_x_Pa=None)
     pd.DataFrame(rows).to_csv(tmp_path / "runs.csv", index=False)
     (tmp_path / "study.toml").write_text(tomli_w.dumps({"scenario": "cutting-demo", "replicates": 3}))
+    # without point 5 (the middle load) the design stays symmetric in the load, so the first
+    # replicate's load term is still 0 and its interval holds it
     text = doe.render(tmp_path, TABLE_4_1)
     assert "3 replicate(s) a point: 78 of 81 cuts finished, on 26 of 27 points" in text
     assert "| 5 | 0.5 | 11 | 60 | 0 of 3 | 1 | 1 | 1 | 0 |" in text  # buried, no window, not steady, other

@@ -23,8 +23,13 @@ def test_a_curve_that_comes_apart_and_climbs_is_read_three_ways():
     sig = np.where(eps > 0.0016, 30e6 + 30e9 * (eps - 0.0016), sig)
     lat = -0.25 * np.minimum(eps, 0.001) - np.where(eps > 0.001, 10 * (eps - 0.001), 0.0)
     r = ucs_peaks.readings(pd.DataFrame({"axial_strain": eps, "axial_stress": sig, "lateral_strain": lat}))
+    # rel 1e-12, 1e-9: round-off of the built curve's arithmetic
     assert r["ucs"] == pytest.approx(60e6, rel=1e-12) and r["first"] == r["ucs"]
     assert r["dilation"] == pytest.approx(30e6, rel=1e-12)
     assert r["lat_ratio"] == pytest.approx(0.01625 / 0.0026, rel=1e-9)
     # a curve that never dilates past its initial area: its highest stress
     assert ucs_peaks.before_dilation(eps, sig, -0.25 * eps) == 2600
+    # one gauge sample past the axial strain is noise, not the specimen coming apart
+    blip = -0.25 * eps
+    blip[500] = -1.0
+    assert ucs_peaks.before_dilation(eps, sig, blip) == 2600
