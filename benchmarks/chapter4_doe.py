@@ -26,6 +26,9 @@ import pandas as pd
 
 from dempipe.analysis.regression import EQ_4_2, fit_response_surface
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+import seed_studies  # noqa: E402  (benchmarks/seed_studies.py: whole_cut, ENTRY)
+
 DOC_FORMULA = EQ_4_2.replace("mse_MPa", "doc_mm")
 FORMULAS = (("mse_MPa", EQ_4_2), ("doc_mm", DOC_FORMULA))
 TRENDS = [("doc_mm", "vertical_load_kN", +1, "DOC up with the load"),
@@ -182,12 +185,53 @@ def render(folder: pathlib.Path, table_4_1: pathlib.Path) -> str:
             projections.append(f"* {label}: none (its estimate is 0)" if need == MAX_PROJECTED else
                                f"* {label}: about {need} replicates a point, {need * per_replicate_h:.1f} h of cuts "
                                f"(this sweep's {per_replicate_h:.2f} h a replicate, summed over its cuts)")
+    lines += whole_cut_doc(folder, runs, study)
     if projections:
         lines += ["", "Where the trend is not resolved, the replicates that would resolve it if its estimate held "
                   "(the interval narrows as one over the square root of the cuts, the share that finish as here; "
                   "the t quantile, which falls as cuts are added, is held, so this errs high):",
                   "", *projections]
     return "\n".join(lines) + "\n"
+
+
+DEMO_MARGIN = 0.006  # m: cutting-demo's study.margin, the cut's end short of the right wall
+
+
+def whole_cut_doc(folder: pathlib.Path, runs: pd.DataFrame, study: dict) -> list[str]:
+    """The depth of cut of every cut that was not buried, steady or not: its mean depth over the
+    whole cut past the entry (seed_studies.whole_cut, x = ENTRY to the rock's end less the demo's
+    margin), fitted with the DOC's formula on every such cut. Where a heavy cutter is still settling
+    (or, as the 20 t/m ones do, flying in arcs longer than the rock after a chip's kick), the mean
+    over the span is one phase of its motion: the phase is part of the scatter, not a steady depth."""
+    sets = dict(o.split("=", 1) for o in study.get("set", []))
+    if "rock.width" not in sets:
+        return []
+    x_hi = float(sets["rock.width"]) - DEMO_MARGIN
+    rows = []
+    for r in runs.itertuples():
+        if r.state != "done" and failure_kind(r.reason) == "buried":
+            continue  # censored: deeper than the face
+        w = seed_studies.whole_cut(folder, r.run, x_hi)
+        if w is not None:
+            rows.append({"replicate": r.replicate, "vx_m_per_s": r.vx_m_per_s, "cutter_mass_t": r.mass_kg_per_m / 1e3,
+                         "vertical_load_kN": r.wob_N_per_m / 1e3, "doc_mm": w["doc_m"] * 1e3})
+    out = ["", f"## The depth of cut over every whole cut not buried (x = {1e3 * seed_studies.ENTRY:g} to "
+           f"{1e3 * x_hi:g} mm)", "",
+           f"Every cut that was not buried, steady or not: {len(rows)} cuts (`whole_cut_doc`: a settling cutter's "
+           "mean over the span is one phase of its motion, part of the scatter).", ""]
+    if not rows:
+        return out + ["No cut's series to read.", ""]
+    data = pd.DataFrame(rows)
+    try:
+        fit = fit_response_surface(data, DOC_FORMULA)
+    except ValueError as exc:
+        return out + [f"Not fitted: {exc}", ""]
+    out += [f"R^2 {fit.r_squared:.3f}, {fit.n_runs} cuts, residual sd {fit.residual_std:.3g} mm.", "",
+            "| trend | verdict: estimate (95 % CI) |", "|---|---|"]
+    for response, term, sign, label in TRENDS:
+        if response == "doc_mm":
+            out.append(f"| {label} | {_cell(fit, term, sign)} |")
+    return out + [""]
 
 
 def projected_replicates(fit, term: str, replicates: int) -> int:

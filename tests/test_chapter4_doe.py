@@ -8,6 +8,7 @@ import importlib.util
 import itertools
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import tomli_w
@@ -87,3 +88,24 @@ def test_the_projected_replicates_narrow_the_interval_to_the_estimate():
     class Fit:
         coefficients = pd.DataFrame({"estimate": [0.1], "ci_low": [-0.2], "ci_high": [0.4]}, index=["x"])
     assert doe.projected_replicates(Fit, "x", 4) == 36
+
+
+def test_the_whole_cut_section_spans_the_rock_and_leaves_the_buried_out(tmp_path):
+    """The span ends at the rock's width less the demo's 6 mm margin; a buried cut is not read
+    (censored) though its series is there: of two cuts 4 mm deep, one is counted, too few to fit."""
+    import json
+
+    runs = pd.DataFrame(cuts(1, 0.0)[:2]).assign(state=["failed", "done"],
+                                                  reason=["cutting: the cutter was buried: its edge", ""])
+    x = np.linspace(0.0, 0.045, 451)
+    series = pd.DataFrame({"time": x / 0.5, "x": x, "y": 0.008 - 0.004, "vx": 0.5, "vy": 0.0, "fx": -1e5,
+                           "fy": 6e4, "removed_area": 0.004 * x, "bonds_lost": 0, "ke": 0.0})
+    for run in runs["run"]:
+        (tmp_path / run).mkdir()
+        series.to_csv(tmp_path / run / "cutting_series.txt", sep=" ", index=False)
+        (tmp_path / run / "cutting_start.json").write_text(json.dumps({"surface_y": 0.008}))
+        (tmp_path / run / "cutting_end.json").write_text("{}")
+    lines = doe.whole_cut_doc(tmp_path, runs, {"set": ["rock.width=0.045"]})
+    assert lines[1] == "## The depth of cut over every whole cut not buried (x = 20 to 39 mm)"
+    assert ": 1 cuts" in lines[3] and lines[-2].startswith("Not fitted")
+    assert doe.whole_cut_doc(tmp_path, runs, {}) == []  # a sweep that does not set the width: no span, no section
