@@ -109,3 +109,22 @@ def test_the_whole_cut_section_spans_the_rock_and_leaves_the_buried_out(tmp_path
     assert lines[1] == "## The depth of cut over every whole cut not buried (x = 20 to 39 mm)"
     assert ": 1 cuts" in lines[3] and lines[-2].startswith("Not fitted")
     assert doe.whole_cut_doc(tmp_path, runs, {}) == []  # a sweep that does not set the width: no span, no section
+
+
+def test_a_probe_s_cut_ends_at_its_rock_or_its_window_s_cut_less_the_margin():
+    spec = importlib.util.spec_from_file_location("chapter4_probes", ROOT / "benchmarks" / "chapter4_probes.py")
+    probes = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(probes)
+    assert probes.cut_end({"set": ["rock.width=0.06"]}) == pytest.approx(0.054, abs=1e-15)  # round-off only
+    window = {"set": ["rock.width=0.01", "window.enabled=true", "window.cut_length=0.15"]}
+    assert probes.cut_end(window) == pytest.approx(0.144, abs=1e-15)
+
+
+@pytest.mark.engine  # loading a study renders its decks, of a plugin rock (the demo's medium)
+def test_every_probe_file_loads_as_a_study_of_the_demo_s_cut():
+    from dempipe import sweep
+
+    paths = sorted((ROOT / "benchmarks" / "chapter4-probes").glob("*.toml"))
+    assert len(paths) == 3
+    for path in paths:
+        assert sweep.load(str(path)).scene == "cutting"
