@@ -24,7 +24,8 @@ folders are reused, so the same command again resumes an interrupted sweep and r
 nothing done. The study folder holds ``sweep.csv`` and ``sweep.parquet`` (one row per point:
 the factors, state, reason, wall time, run folder(s), every numeric metric and its 95 % CI),
 ``runs.csv`` (one row per run), ``surfaces.json`` / ``surfaces.md`` (each formula's
-coefficients with their CIs, R^2), the figures (predicted against actual, seed Figure 4.3; the
+coefficients with their CIs, R^2; fitted to the points that finished, or with replicates to every
+run that finished: `fitted_rows`), the figures (predicted against actual, seed Figure 4.3; the
 contour over two factors, Figure 4.4b) and ``report.html``.
 
 Everything is checked before the first run (the file's schema, each factor's field and every
@@ -733,9 +734,10 @@ def run_sweep(ref: str, options: RunOptions = RunOptions(), executor: str = "loc
     run_rows = run_table(sweep, rows)
     table = point_table(sweep, rows)
     write_tables(study_dir, table, run_rows)
-    surfaces = fit_surfaces(sweep, table)
+    fit_rows = fitted_rows(sweep, table, run_rows)
+    surfaces = fit_surfaces(sweep, fit_rows)
     write_surfaces(study_dir, surfaces, sweep)
-    figures = draw_figures(study_dir, sweep, table, surfaces, messages)
+    figures = draw_figures(study_dir, sweep, fit_rows, surfaces, messages)
     (study_dir / "report.html").write_text(report_page(sweep, table, surfaces, figures, study_dir), encoding="utf-8")
     done = int((table["state"] != "failed").sum())
     if done == 0:
@@ -821,13 +823,23 @@ def write_parquet(table, path: Path) -> None:
 # ---- response surfaces -----------------------------------------------------------------------
 
 
-def fit_surfaces(sweep: Sweep, table) -> list[dict]:
-    """Each formula fitted to the points that finished (analysis.regression); a surface that cannot
-    be fitted (too few points, a response missing) is a record with the reason, not a failure."""
+def fitted_rows(sweep: Sweep, table, run_rows):
+    """The rows the surfaces are fitted to: with replicates, every run that finished (a replicated
+    design's seed-to-seed scatter is then the fit's pure error, which the points' means would hide,
+    and a point with fewer runs done weighs less); with one run a point, the points that finished."""
+    if sweep.spec.replicates > 1:
+        return run_rows[run_rows["state"] == "done"]
+    return table[table["state"] != "failed"]
+
+
+def fit_surfaces(sweep: Sweep, usable) -> list[dict]:
+    """Each formula fitted to the rows that finished (`fitted_rows`; analysis.regression); a surface
+    that cannot be fitted (too few rows, a response missing) is a record with the reason, not a
+    failure."""
     from .analysis.regression import fit_response_surface
 
     out = []
-    usable = table[table["state"] != "failed"]
+    rows_are = "runs" if sweep.spec.replicates > 1 else "points"
     for i, s in enumerate(sweep.spec.surfaces):
         name = s.name or f"surface-{i + 1}"
         rec = {"name": name, "formula": s.formula, "contour": list(s.contour or _default_axes(sweep, s.formula))}
@@ -842,7 +854,7 @@ def fit_surfaces(sweep: Sweep, table) -> list[dict]:
                 rec["error"] = str(exc)
             else:
                 rec.update({"response": fit.response, "r_squared": fit.r_squared, "r_squared_adj": fit.r_squared_adj,
-                            "n_points": fit.n_runs, "residual_std": fit.residual_std, "confidence": fit.confidence,
+                            "n_points": fit.n_runs, "rows_are": rows_are, "residual_std": fit.residual_std, "confidence": fit.confidence,
                             "coefficients": {term: {k: float(v) for k, v in row.items()}
                                              for term, row in fit.coefficients.iterrows()},
                             "fit": fit})
@@ -872,7 +884,7 @@ def write_surfaces(study_dir: Path, surfaces: list, sweep: Sweep) -> None:
         if s.get("error"):
             lines.append(f"not fitted: {s['error']}\n")
             continue
-        lines += [f"R^2 {s['r_squared']:.4f} (adjusted {s['r_squared_adj']:.4f}), {s['n_points']} points, residual "
+        lines += [f"R^2 {s['r_squared']:.4f} (adjusted {s['r_squared_adj']:.4f}), {s['n_points']} {s['rows_are']}, residual "
                   f"standard deviation {s['residual_std']:.4g}; coefficients with their {100 * s['confidence']:.0f} % "
                   f"CIs (t):", "", "| term | estimate | std. error | CI low | CI high | p |", "|---|---|---|---|---|---|"]
         for term, c in s["coefficients"].items():
@@ -882,7 +894,7 @@ def write_surfaces(study_dir: Path, surfaces: list, sweep: Sweep) -> None:
     (study_dir / "surfaces.md").write_text("\n".join(lines) + "\n")
 
 
-def draw_figures(study_dir: Path, sweep: Sweep, table, surfaces: list, messages: list) -> list[tuple[Path, str]]:
+def draw_figures(study_dir: Path, sweep: Sweep, usable, surfaces: list, messages: list) -> list[tuple[Path, str]]:
     """Per fitted surface: predicted against actual (seed Figure 4.3) and, over two numeric factors
     with the others held at their mean (or first level), the contour (Figure 4.4b). A figure that
     cannot be drawn is a message: the table and the fits stand."""
@@ -893,22 +905,21 @@ def draw_figures(study_dir: Path, sweep: Sweep, table, surfaces: list, messages:
         if s.get("fit") is None:
             continue
         try:
-            figs += _surface_figures(sweep, table, s, out_dir)
+            figs += _surface_figures(sweep, usable, s, out_dir)
         except (ValueError, TypeError, KeyError) as exc:
             messages.append(f"surface {s['name']}: figures not drawn: {exc}")
     return figs
 
 
-def _surface_figures(sweep: Sweep, table, s: dict, out_dir: Path) -> list[tuple[Path, str]]:
+def _surface_figures(sweep: Sweep, usable, s: dict, out_dir: Path) -> list[tuple[Path, str]]:
     from . import plots
 
     figs = []
-    usable = table[table["state"] != "failed"]
     fit = s["fit"]
     figs.append((plots.predicted_vs_actual(fit.actual, fit.fitted, out_dir / f"{s['name']}-predicted.png",
                                            label=fit.response, r2=fit.r_squared,
                                            title=f"Predicted vs. actual {fit.response} (seed Figure 4.3)"),
-                 f"{s['name']}: {s['formula']}, R^2 = {fit.r_squared:.3f}, {fit.n_runs} points"))
+                 f"{s['name']}: {s['formula']}, R^2 = {fit.r_squared:.3f}, {fit.n_runs} {s['rows_are']}"))
     axes = s["contour"]
     if len(axes) == 2 and all(usable[a].nunique() > 1 for a in axes):
         x, y = axes
@@ -970,7 +981,7 @@ def report_page(sweep: Sweep, table, surfaces: list, figures: list, study_dir: P
         if s.get("error"):
             body.append(f"<p>not fitted: {_e(s['error'])}</p>")
             continue
-        body.append(f"<p>R² {s['r_squared']:.4f} (adjusted {s['r_squared_adj']:.4f}), {s['n_points']} points.</p>"
+        body.append(f"<p>R² {s['r_squared']:.4f} (adjusted {s['r_squared_adj']:.4f}), {s['n_points']} {s['rows_are']}.</p>"
                     + _table([(t, _fmt(c["estimate"]), _fmt(c["std_error"]), f"{_fmt(c['ci_low'])} to "
                                f"{_fmt(c['ci_high'])}", _fmt(c["p_value"])) for t, c in s["coefficients"].items()],
                              ["term", "estimate", "std. error", f"{100 * s['confidence']:.0f} % CI", "p"]))

@@ -289,6 +289,31 @@ def test_replicates_per_point_are_seeded_and_pooled_as_replicates_are(tmp_path):
     assert point["porosity_2d_ci95"] == pytest.approx(stats.t.ppf(0.975, 1) * p.std(ddof=1) / np.sqrt(2), rel=1e-12)
 
 
+def test_a_replicated_design_is_fitted_to_every_run_that_finished():
+    """With replicates the surfaces stand on the runs (pure error in the residual; a point with a
+    run failed weighs less), with one run a point on the points: the fit equals numpy's least
+    squares on those rows (independent of statsmodels)."""
+    import types
+
+    import numpy as np
+
+    surface = types.SimpleNamespace(name="s", formula="y ~ a", contour=["a", "b"])
+    spec = types.SimpleNamespace(replicates=2, surfaces=[surface], factors={"a": None, "b": None})
+    runs = pd.DataFrame({"a": [1.0, 1.0, 2.0, 2.0, 3.0, 3.0], "b": 0.0, "state": ["done"] * 5 + ["failed"],
+                         "y": [3.1, 2.8, 5.2, 4.9, 7.3, np.nan]})
+    points = pd.DataFrame({"a": [1.0, 2.0, 3.0], "b": 0.0, "state": ["done", "done", "partial"],
+                           "y": [2.95, 5.05, 7.3]})
+    rows = sweep.fitted_rows(types.SimpleNamespace(spec=spec), points, runs)
+    assert len(rows) == 5
+    fit = sweep.fit_surfaces(types.SimpleNamespace(spec=spec), rows)[0]
+    X = np.column_stack([np.ones(5), rows["a"]])
+    beta = np.linalg.lstsq(X, rows["y"], rcond=None)[0]
+    assert fit["rows_are"] == "runs" and fit["n_points"] == 5
+    assert fit["coefficients"]["a"]["estimate"] == pytest.approx(beta[1], rel=1e-9)  # round-off only
+    spec.replicates = 1
+    assert len(sweep.fitted_rows(types.SimpleNamespace(spec=spec), points, runs)) == 3  # the points, partial in
+
+
 def _parsl_processes(study_dir: Path) -> list[str]:
     """Parsl's worker pools and interchange of this study (their logs are in its parsl/ folder)."""
     out = subprocess.run(["ps", "-eo", "pid,args"], capture_output=True, text=True).stdout
