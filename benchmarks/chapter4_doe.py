@@ -194,19 +194,15 @@ def render(folder: pathlib.Path, table_4_1: pathlib.Path) -> str:
     return "\n".join(lines) + "\n"
 
 
-DEMO_MARGIN = 0.006  # m: cutting-demo's study.margin, the cut's end short of the right wall
-
-
 def whole_cut_doc(folder: pathlib.Path, runs: pd.DataFrame, study: dict) -> list[str]:
     """The depth of cut of every cut that was not buried, steady or not: its mean depth over the
     whole cut past the entry (seed_studies.whole_cut, x = ENTRY to the rock's end less the demo's
     margin), fitted with the DOC's formula on every such cut. Where a heavy cutter is still settling
     (or, as the 20 t/m ones do, flying in arcs longer than the rock after a chip's kick), the mean
     over the span is one phase of its motion: the phase is part of the scatter, not a steady depth."""
-    sets = dict(o.split("=", 1) for o in study.get("set", []))
-    if "rock.width" not in sets:
+    if not any(o.startswith("rock.width=") for o in study.get("set", [])):
         return []
-    x_hi = float(sets["rock.width"]) - DEMO_MARGIN
+    x_hi = seed_studies.cut_end(study)
     rows = []
     for r in runs.itertuples():
         if r.state != "done" and failure_kind(r.reason) == "buried":

@@ -27,19 +27,13 @@ import chapter4_doe  # noqa: E402
 import seed_studies  # noqa: E402
 
 
-def cut_end(study: dict) -> float:
-    sets = dict(o.split("=", 1) for o in study.get("set", []))
-    length = sets.get("window.cut_length") if sets.get("window.enabled") == "true" else sets.get("rock.width")
-    return float(length) - chapter4_doe.DEMO_MARGIN
-
-
 def render(folders: list[pathlib.Path]) -> str:
     lines = [f"Written by `python benchmarks/chapter4_probes.py {' '.join(str(f) for f in folders)}` on "
              f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
              f"{os.cpu_count()} cores): chapter4-doe's corners tried again (the script's docstring).", ""]
     for folder in folders:
         study = tomllib.loads((folder / "study.toml").read_text())
-        x_hi = cut_end(study)
+        x_hi = seed_studies.cut_end(study)
         runs = pd.read_csv(folder / "runs.csv")
         lines += [f"## {study.get('summary', folder.name)}", "",
                   f"`cutting-demo` with set = {study.get('set', [])}; whole cut x = {1e3 * seed_studies.ENTRY:g} to "

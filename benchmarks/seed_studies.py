@@ -346,6 +346,17 @@ def maurer_study(folder: pathlib.Path) -> str:
 ENTRY = 0.02  # m: two 10 mm tiles, past the demo's 7-14 mm entry transient (cutting-demo.toml)
 
 
+DEMO_MARGIN = 0.006  # m: cutting-demo's study.margin, the cut's end short of the right wall
+
+
+def cut_end(study: dict) -> float:
+    """Where a study of the demo's cut stops measuring: its window's cut length, or without the
+    window its rock's width, less the demo's margin (from the study file's `set`)."""
+    sets = dict(o.split("=", 1) for o in study.get("set", []))
+    length = sets["window.cut_length"] if sets.get("window.enabled") == "true" else sets["rock.width"]
+    return float(length) - DEMO_MARGIN
+
+
 def whole_cut(folder: pathlib.Path, run: str, x_hi: float):
     """A run's cut from ENTRY to x_hi whether or not it found a steady window (its deck ran to its
     end): the Appendix C ROP from the cutter's depth (batch-means 95 % interval of the mean depth,
@@ -384,9 +395,7 @@ def whole_cut(folder: pathlib.Path, run: str, x_hi: float):
 def whole_cuts(folder: pathlib.Path):
     """A window study's runs (runs.csv), the end of the span measured (the cut less the demo's
     study.margin) and every run's `whole_cut` over it."""
-    spec = tomllib.loads((folder / "study.toml").read_text())
-    sets = dict(o.split("=", 1) for o in spec.get("set", []))
-    x_hi = float(sets["window.cut_length"]) - 0.006  # the demo's study.margin
+    x_hi = cut_end(tomllib.loads((folder / "study.toml").read_text()))
     runs = pd.read_csv(folder / "runs.csv")
     return runs, x_hi, {r.run: whole_cut(folder, r.run, x_hi) for r in runs.itertuples()}
 
@@ -684,7 +693,7 @@ def window_fj_wob(folder: pathlib.Path) -> str:
         fy = level(sel["mean_fy_N_per_m"] / w)
         lines.append(f"| {w / 1e3:g} | {share[2]} of {n_all} | {fmt(*share)} | {fmt(*level(sel['contact_fraction']))} | "
                      f"{cell('mean_doc_m', 1e3)} | {cell('mse_x_Pa', 1e-6)} | {cell('mean_fy_N_per_m', 1e-3)} | {fmt(*fy)} |")
-    x_hi = cut - 0.006  # the demo's study.margin
+    x_hi = cut - DEMO_MARGIN
     lines += ["", f"Every run's whole cut from {ENTRY * 1e3:.0f} to {x_hi * 1e3:.0f} mm, steady or not (`whole_cut`): the "
               f"Appendix C depth of cut from the cutter's tip and the rock removed per metre of cut (d removed_area / dx), "
               f"each ± its batch-means 95 % half-width, the shares of samples with the cutter touching rock and "

@@ -115,9 +115,10 @@ def test_a_probe_s_cut_ends_at_its_rock_or_its_window_s_cut_less_the_margin():
     spec = importlib.util.spec_from_file_location("chapter4_probes", ROOT / "benchmarks" / "chapter4_probes.py")
     probes = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(probes)
-    assert probes.cut_end({"set": ["rock.width=0.06"]}) == pytest.approx(0.054, abs=1e-15)  # round-off only
+    cut_end = probes.seed_studies.cut_end  # the one the probes, the DOE report and the window studies read
+    assert cut_end({"set": ["rock.width=0.06"]}) == pytest.approx(0.054, abs=1e-15)  # round-off only
     window = {"set": ["rock.width=0.01", "window.enabled=true", "window.cut_length=0.15"]}
-    assert probes.cut_end(window) == pytest.approx(0.144, abs=1e-15)
+    assert cut_end(window) == pytest.approx(0.144, abs=1e-15)
 
 
 @pytest.mark.engine  # loading a study renders its decks, of a plugin rock (the demo's medium)
