@@ -458,8 +458,16 @@ class Calibration:
         root search on the log of the common factor, whose first guess is exact proportionality)
         and the T/UCS ratio reached is a finding."""
         u_t = self.targets["ucs"]
-        if self.flat and "tensile" in self.targets:
+        ok = lambda r: abs(math.exp(r) - 1) <= self.plan.aim * self.plan.tolerance
+        if self.flat and "tensile" in self.targets and "tensile" in self.plan.steps:
             return self._step_ucs_flat_joint(u_t, self.targets["tensile"])
+        if self.flat:
+            # a pass that does not search T (`--step ucs`): both strengths scaled to the UCS, the
+            # UCS/T the joints give kept (the knobs' reach was measured by an earlier pass)
+            r0 = math.log(self.ucs("ucs", self.micro)["ucs_Pa"] / u_t)
+            if not ok(r0):
+                self.micro = self._scale_strengths_to_ucs(self.micro, r0, u_t, ok)
+            return
         last = {}
 
         def residual(log_q: float) -> float:
@@ -471,7 +479,6 @@ class Calibration:
 
         lo, hi = (math.log(b) for b in self.plan.shear_ratio_bounds)
         x0 = math.log(self.micro.shear_strength / self.micro.tensile_strength)
-        ok = lambda r: abs(math.exp(r) - 1) <= self.plan.aim * self.plan.tolerance
         x0 = min(max(x0, lo), hi)
         r0 = residual(x0)
         if ok(r0):

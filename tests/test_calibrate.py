@@ -277,3 +277,25 @@ def test_a_ucs_over_t_miss_is_split_between_ucs_and_t(tmp_path):
     u, t = 5.15 * cal.micro.tensile_strength, cal.micro.tensile_strength / 2
     assert u / u_t - 1 == pytest.approx(math.sqrt(1.03) - 1, abs=0.005)
     assert t / t_t - 1 == pytest.approx(1 / math.sqrt(1.03) - 1, abs=0.005)
+
+
+def test_a_ucs_pass_without_the_tensile_step_scales_a_flat_joints_strengths_to_the_ucs(tmp_path):
+    # `--step ucs` alone on a flat joint: no UCS/T search (a tension test would raise), both
+    # strengths x s until the UCS is within the aim; UCS = 10 sigma_c^1.2 (Pa units), so the
+    # strengths' ratio and the UCS/T the joints give are kept
+    from dempipe.calibrate import Calibration
+
+    class UcsOnly(Calibration):
+        def ucs(self, step, micro, strong=False):
+            return {"ucs_Pa": 10 * micro.tensile_strength ** 1.2}
+
+        def tension(self, step, micro):
+            raise AssertionError("a pass without the tensile step ran a tension test")
+
+    plan = make_plan(steps=("ucs",), tolerance=0.05)
+    cal = UcsOnly(load_material("medium-fj"), plan, tmp_path, RunOptions(runs_dir=tmp_path), echo=lambda s: None)
+    ratio = cal.micro.shear_strength / cal.micro.tensile_strength
+    cal.step_ucs()
+    u = 10 * cal.micro.tensile_strength ** 1.2
+    assert abs(u / cal.targets["ucs"] - 1) <= plan.aim * plan.tolerance
+    assert cal.micro.shear_strength / cal.micro.tensile_strength == pytest.approx(ratio, rel=1e-12)  # round-off
