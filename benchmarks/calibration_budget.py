@@ -4,7 +4,8 @@ own summaries, not typed by hand:
     python benchmarks/calibration_budget.py [CALIBRATION_FOLDER ...]
 
 Each folder given (a `dempipe calibrate` output folder) has its summary.json copied to
-benchmarks/calibrations/<material>-<time>.json; then every summary there is tabulated, pass by pass
+benchmarks/calibrations/<material>-<time>.json (and its iterations.csv, every test of the pass, to
+<material>-<time>.trials.csv); then every summary there is tabulated, pass by pass
 in time order, into benchmarks/calibration-budget.md. A pass "ships" when its kept
 micro-parameters are those of the shipped material file; a rock's tests to the shipped file are
 the passes up to and including the last one that ships, and the pass that wrote it is the first of
@@ -31,6 +32,8 @@ def collect(folders: list[Path]) -> None:
         summary = json.loads((folder / "summary.json").read_text())
         stamp = folder.name.rsplit("-", 1)[-1]
         shutil.copyfile(folder / "summary.json", STORE / f"{summary['material']}-{stamp}.json")
+        if (folder / "iterations.csv").exists():  # the pass's tests, as it printed them
+            shutil.copyfile(folder / "iterations.csv", STORE / f"{summary['material']}-{stamp}.trials.csv")
 
 
 def ships(summary: dict) -> bool:

@@ -51,13 +51,15 @@ FLAT_METRIC = METRIC | {"young": ("stiffness", "young_fit_Pa"), "poisson": ("sti
 #   31.5 deg at mu 0.5 / 1.38 / 2.0 on the medium), so never calibrated;
 # - the friction angle on the flat joints: the joint friction that reaches it costs the UCS
 #   (strong-fj: 62.7 deg only at joint friction 0.05, UCS 47.6 MPa against 90), and weak1-fj's joint
-#   friction is its UCS/T knob (1.61: no slit joint to trade; dempipe calibrate --flat-joint-ucs-knob).
+#   friction is its UCS/T knob (1.61: no slit joint to trade; dempipe calibrate --flat-joint-ucs-knob);
+# - T on medium-fj: UCS/T 7.67 at best over the bonded fraction (0.3, 1), 7.35 over the joint friction
+#   (target 10; its file's comments), so its strengths were scaled to the UCS on ten specimens.
 PARALLEL = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "measured",
             "friction_angle": "measured"}
 FLAT = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "target", "friction_angle": "measured"}
 RETESTS = {"medium": PARALLEL, "weak": PARALLEL, "strong": PARALLEL, "medium-rotational": PARALLEL,
            "carthage": {"ucs": "target"},  # the seed gives chapter 4's rock a UCS alone
-           "medium-fj": FLAT, "strong-fj": FLAT, "weak1-fj": FLAT, "weak2-fj": FLAT}
+           "medium-fj": FLAT | {"tensile": "measured"}, "strong-fj": FLAT, "weak1-fj": FLAT, "weak2-fj": FLAT}
 
 
 def retest_cases(name: str, work: Path) -> dict[str, tuple[str, list[str]]]:
@@ -140,7 +142,8 @@ def selected(today: datetime.date | None = None) -> list[str]:
     return names
 
 
-def test_the_rotation_re_tests_every_rock_within_nine_days():
+def test_the_rotation_re_tests_every_rock_within_nine_days(monkeypatch):
+    monkeypatch.setenv("DEMPIPE_MATERIALS", "rotate")  # the rotation itself, whatever this run picks
     days = [datetime.date(2026, 12, 17) + datetime.timedelta(d) for d in range(len(ROTATING))]
     assert set().union(*(selected(d) for d in days)) == set(RETESTS)
 

@@ -1,0 +1,158 @@
+"""How far a rock's three-specimen calibration stands from its population (issue 15 item 4: a
+noisy UCS at the specimen size?). Every shipped rock's re-tests (tests/materials' cases, at the
+scenes' defaults) on rock.seed 1..N, each property it has a target for but the friction angle
+(UCS, E, nu, T): the calibrations aim at the mean of seeds 1-3 (`dempipe calibrate --seeds 3`, the
+same three packings every trial), the re-tests hold seeds 1-3; a user who runs other seeds draws
+from the population, whose mean is estimated here from N specimens with its Student-t 95 %
+confidence interval.
+
+The table says, per rock and property: the target, the mean of seeds 1-3, the mean of seeds 1-N
+with its CI, the seed-to-seed standard deviation, whether the target lies in the CI, and how many
+specimens a mean needs for its 95 % CI to be +-5 % (the calibrations' tolerance) at that scatter.
+
+`--larger ROCK` also runs ROCK's UCS test on a specimen twice as wide and tall (seeds 1..M,
+`--larger-seeds`) and compares the two sizes by what resolves a mean for the same wall time: the
+variance of one specimen's UCS times its wall time (lower resolves more per second).
+
+    python benchmarks/materials_population.py [--work DIR] [--seeds 10] [--jobs 2] \
+        [--larger medium-fj --larger-seeds 6] [ROCK ...] > benchmarks/materials-population.md
+
+The runs go to DIR (reused when done)."""
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import statistics
+import sys
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TOLERANCE = 0.05  # the calibrations' tolerance on UCS, E, nu, T (benchmarks/calibration-budget.md: --tolerance 0.05)
+# the properties measured (the friction angle's confined tests cost ~100 s a seed: left out), with
+# their table label, unit scale and format
+PROPERTIES = {"ucs": ("UCS (MPa)", 1e6, ".2f"), "young": ("E (GPa)", 1e9, ".2f"),
+              "poisson": ("nu", 1.0, ".3f"), "tensile": ("T (MPa)", 1e6, ".3f")}
+
+
+def t95(n: int) -> float:
+    from scipy import stats
+
+    return float(stats.t.ppf(0.975, n - 1))
+
+
+def summary(values: list[float]) -> dict:
+    """Mean, sample sd and the mean's Student-t 95 % half-width of a list of one-specimen values."""
+    n = len(values)
+    mean, sd = statistics.fmean(values), statistics.stdev(values)
+    return {"n": n, "mean": mean, "sd": sd, "half": t95(n) * sd / n ** 0.5}
+
+
+def specimens_for(sd: float, mean: float, tolerance: float = TOLERANCE) -> int:
+    """Fewest specimens n whose mean's 95 % CI half-width t(n-1) sd / sqrt(n) is within tolerance x mean."""
+    n = 2
+    while t95(n) * sd / n ** 0.5 > tolerance * mean:
+        n += 1
+        if n > 10_000:
+            break
+    return n
+
+
+def measure(work: Path, names: list[str], seeds: int, larger: str | None, larger_seeds: int, jobs: int):
+    """One row per (rock, case, scale, seed): the re-test's metrics and its wall time."""
+    from dempipe.runs import execute
+    from dempipe.scenes import RunOptions
+    from tests.materials.test_builtin_materials import held_metrics, retest_cases
+
+    opts = RunOptions(runs_dir=work / "runs", cache_dir=work / "cache")
+
+    def one(task):
+        name, case, seed, scale = task
+        scene, over = retest_cases(name, work)[case]
+        extra = [f"rock.width={0.01 * scale!r}", f"rock.height={0.02 * scale!r}"] if scale != 1 else []
+        run = execute(scene, [*over, *extra, f"rock.seed={seed}"], opts)
+        metrics = json.loads((run.path / "metrics.json").read_text())
+        wall = json.loads((run.path / "status.json").read_text())["wall_time_s"]
+        return name, case, scale, seed, metrics, wall
+
+    tasks = []
+    for n in names:
+        cases = {case for p, (case, _, _) in held_metrics(n).items() if p in PROPERTIES}
+        tasks += [(n, c, s, 1) for c in sorted(cases) for s in range(1, seeds + 1)]
+    if larger:
+        tasks += [(larger, "ucs", s, 2) for s in range(1, larger_seeds + 1)]
+    with ThreadPoolExecutor(jobs) as pool:
+        return list(pool.map(one, tasks))
+
+
+def render(rows, command: str, seeds: int) -> str:
+    from dempipe.components.material import load_material
+    from tests.materials.test_builtin_materials import held_metrics
+
+    lines = [f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
+             f"({platform.node() or 'vm'}, {os.cpu_count()} cores): each shipped rock's re-tests at the scenes' "
+             f"defaults (10 mm x 20 mm; tests/materials' cases: a flat-joint rock's E and nu on strong bonds) on "
+             f"rock.seed 1-{seeds}, every property the rock has a target for but the friction angle. Held: as the "
+             f"re-tests hold it, to its target or as measured (the model does not reach the target). CI: the mean's "
+             f"Student-t 95 % interval; sd: one specimen's, seed to seed; 'for +-{100 * TOLERANCE:.0f} %': the "
+             f"specimens a mean needs for its CI to be within +-{100 * TOLERANCE:.0f} % at that sd.", "",
+             f"| rock | property | held | target | seeds 1-3 | seeds 1-{seeds} | 95 % CI | sd | target in the CI | "
+             f"seeds 1-{seeds} / target | specimens for +-{100 * TOLERANCE:.0f} % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    names = list(dict.fromkeys(r[0] for r in rows if r[2] == 1))
+    for name in names:
+        targets = load_material(name).targets
+        for prop, (case, metric, how) in held_metrics(name).items():
+            if prop not in PROPERTIES:
+                continue
+            label, scale, fmt = PROPERTIES[prop]
+            v = [r[4][metric] / scale for r in sorted(rows, key=lambda r: r[3])
+                 if r[0] == name and r[1] == case and r[2] == 1]
+            s = summary(v)
+            target = getattr(targets, prop) / scale
+            inside = "yes" if abs(s["mean"] - target) <= s["half"] else "no"
+            lines.append(f"| `{name}` | {label} | {how} | {target:{fmt}} | {statistics.fmean(v[:3]):{fmt}} | "
+                         f"{s['mean']:{fmt}} | ± {s['half']:{fmt}} ({100 * s['half'] / s['mean']:.0f} %) | "
+                         f"{s['sd']:{fmt}} ({100 * s['sd'] / s['mean']:.0f} %) | {inside} | "
+                         f"{100 * (s['mean'] / target - 1):+.1f} % | {specimens_for(s['sd'], s['mean'])} |")
+    big = [r for r in rows if r[2] == 2]
+    if big:
+        name = big[0][0]
+        lines += ["", f"`{name}`'s UCS by specimen size (the same micro-parameters; seeds from 1):", "",
+                  "| specimen | specimens | mean UCS (MPa) | 95 % CI | sd (MPa) | wall time a specimen (s) | "
+                  "sd² x wall time (MPa² s) |", "|---|---|---|---|---|---|---|"]
+        for scale, label in ((1, "10 mm x 20 mm"), (2, "20 mm x 40 mm")):
+            sel = [r for r in rows if r[0] == name and r[1] == "ucs" and r[2] == scale]
+            s = summary([r[4]["ucs_Pa"] / 1e6 for r in sel])
+            wall = statistics.fmean(r[5] for r in sel)
+            lines.append(f"| {label} | {s['n']} | {s['mean']:.2f} | ± {s['half']:.2f} | {s['sd']:.2f} | {wall:.1f} | "
+                         f"{s['sd'] ** 2 * wall:.0f} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str]) -> None:
+    from tests.materials.test_builtin_materials import RETESTS
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--work", type=Path, default=None)
+    ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
+    ap.add_argument("--larger", default=None, help="also run this rock on a 20 mm x 40 mm specimen")
+    ap.add_argument("--larger-seeds", type=int, default=6)
+    ap.add_argument("rocks", nargs="*", help="rocks to measure (default: every shipped rock)")
+    a = ap.parse_args(argv)
+    if a.seeds < 3:
+        ap.error("--seeds must be at least 3 (the table compares seeds 1-3 with the rest)")
+    work = a.work or Path(tempfile.mkdtemp(prefix="dempipe-materials-population-"))
+    command = "python benchmarks/materials_population.py" + (" " + " ".join(argv) if argv else "")
+    rows = measure(work, a.rocks or sorted(RETESTS), a.seeds, a.larger, a.larger_seeds, a.jobs)
+    sys.stdout.write(render(rows, command, a.seeds))
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT))
+    main(sys.argv[1:])
