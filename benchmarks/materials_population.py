@@ -12,10 +12,12 @@ specimens a mean needs for its 95 % CI to be +-5 % (the calibrations' tolerance)
 
 `--larger ROCK` also runs ROCK's UCS test on a specimen twice as wide and tall (seeds 1..M,
 `--larger-seeds`) and compares the two sizes by what resolves a mean for the same wall time: the
-variance of one specimen's UCS times its wall time (lower resolves more per second).
+squared coefficient of variation of one specimen's UCS times its wall time (lower resolves more
+per second). `--holdout ROCK` also re-tests ROCK on seeds N+1..2N: for a rock calibrated on seeds
+1-N, the main table is in sample and this one is not.
 
     python benchmarks/materials_population.py [--work DIR] [--seeds 10] [--jobs 2] \
-        [--larger medium-fj --larger-seeds 6] [ROCK ...] > benchmarks/materials-population.md
+        [--larger medium-fj --larger-seeds 6] [--holdout medium-fj] [ROCK ...] > benchmarks/materials-population.md
 
 The runs go to DIR (reused when done)."""
 from __future__ import annotations
@@ -62,75 +64,102 @@ def specimens_for(sd: float, mean: float, tolerance: float = TOLERANCE) -> int:
     return n
 
 
-def measure(work: Path, names: list[str], seeds: int, larger: str | None, larger_seeds: int, jobs: int):
-    """One row per (rock, case, scale, seed): the re-test's metrics and its wall time."""
+def measure(work: Path, names: list[str], seeds: int, larger: str | None, larger_seeds: int,
+            holdout: str | None, jobs: int):
+    """One row per (rock, case, scale, seed): the re-test's metrics and its wall time. The holdout
+    rock also runs on seeds N+1..2N (a rock calibrated on seeds 1-N is checked out of sample)."""
     from dempipe.runs import execute
     from dempipe.scenes import RunOptions
     from tests.materials.test_builtin_materials import held_metrics, retest_cases
 
     opts = RunOptions(runs_dir=work / "runs", cache_dir=work / "cache")
+    rocks = list(dict.fromkeys([*names, *(r for r in (larger, holdout) if r)]))
+    # once per rock, before the pool: retest_cases writes a flat-joint rock's strong-bond file
+    cases = {n: retest_cases(n, work) for n in rocks}
 
     def one(task):
         name, case, seed, scale = task
-        scene, over = retest_cases(name, work)[case]
+        scene, over = cases[name][case]
         extra = [f"rock.width={0.01 * scale!r}", f"rock.height={0.02 * scale!r}"] if scale != 1 else []
         run = execute(scene, [*over, *extra, f"rock.seed={seed}"], opts)
         metrics = json.loads((run.path / "metrics.json").read_text())
         wall = json.loads((run.path / "status.json").read_text())["wall_time_s"]
         return name, case, scale, seed, metrics, wall
 
-    tasks = []
-    for n in names:
-        cases = {case for p, (case, _, _) in held_metrics(n).items() if p in PROPERTIES}
-        tasks += [(n, c, s, 1) for c in sorted(cases) for s in range(1, seeds + 1)]
+    def held(n):
+        return sorted({case for p, (case, _, _) in held_metrics(n).items() if p in PROPERTIES})
+
+    tasks = [(n, c, s, 1) for n in names for c in held(n) for s in range(1, seeds + 1)]
+    if holdout:
+        tasks += [(holdout, c, s, 1) for c in held(holdout) for s in range(seeds + 1, 2 * seeds + 1)]
     if larger:
+        tasks += [(larger, "ucs", s, 1) for s in range(1, seeds + 1) if (larger, "ucs", s, 1) not in tasks]
         tasks += [(larger, "ucs", s, 2) for s in range(1, larger_seeds + 1)]
     with ThreadPoolExecutor(jobs) as pool:
         return list(pool.map(one, tasks))
 
 
-def render(rows, command: str, seeds: int) -> str:
+HEAD = ["held", "target", "seeds 1-3", "mean", "95 % CI", "sd", "sd of a mean of three", "target in the CI",
+        "mean / target", "specimens for +-5 %"]
+
+
+def property_rows(rows, name: str, seed_range: range) -> list[str]:
+    """One table row per property the rock has a target for, over the seeds in seed_range."""
     from dempipe.components.material import load_material
     from tests.materials.test_builtin_materials import held_metrics
 
+    targets, out = load_material(name).targets, []
+    for prop, (case, metric, how) in held_metrics(name).items():
+        if prop not in PROPERTIES:
+            continue
+        label, scale, fmt = PROPERTIES[prop]
+        v = [r[4][metric] / scale for r in sorted(rows, key=lambda r: r[3])
+             if r[0] == name and r[1] == case and r[2] == 1 and r[3] in seed_range]
+        if len(v) < 3:  # a rock measured for the size table alone has its UCS only
+            continue
+        s = summary(v)
+        target = getattr(targets, prop) / scale
+        inside = "yes" if abs(s["mean"] - target) <= s["half"] else "no"
+        out.append(f"| `{name}` | {label} | {how} | {target:{fmt}} | {statistics.fmean(v[:3]):{fmt}} | "
+                   f"{s['mean']:{fmt}} | ± {s['half']:{fmt}} ({100 * s['half'] / s['mean']:.0f} %) | "
+                   f"{s['sd']:{fmt}} ({100 * s['sd'] / s['mean']:.0f} %) | "
+                   f"{100 * s['sd'] / 3 ** 0.5 / s['mean']:.0f} % | {inside} | "
+                   f"{100 * (s['mean'] / target - 1):+.1f} % | {specimens_for(s['sd'], s['mean'])} |")
+    return out
+
+
+def render(rows, command: str, seeds: int) -> str:
     lines = [f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
              f"({platform.node() or 'vm'}, {os.cpu_count()} cores): each shipped rock's re-tests at the scenes' "
              f"defaults (10 mm x 20 mm; tests/materials' cases: a flat-joint rock's E and nu on strong bonds) on "
              f"rock.seed 1-{seeds}, every property the rock has a target for but the friction angle. Held: as the "
-             f"re-tests hold it, to its target or as measured (the model does not reach the target). CI: the mean's "
-             f"Student-t 95 % interval; sd: one specimen's, seed to seed; 'for +-{100 * TOLERANCE:.0f} %': the "
+             f"re-tests hold it, to its target or as measured (the model does not reach the target). Mean: of the "
+             f"{seeds} seeds; CI: the mean's Student-t 95 % interval; sd: one specimen's, seed to seed (and over "
+             f"the mean, %); sd of a mean of three: sd / sqrt(3) over the mean; 'for +-{100 * TOLERANCE:.0f} %': the "
              f"specimens a mean needs for its CI to be within +-{100 * TOLERANCE:.0f} % at that sd.", "",
-             f"| rock | property | held | target | seeds 1-3 | seeds 1-{seeds} | 95 % CI | sd | target in the CI | "
-             f"seeds 1-{seeds} / target | specimens for +-{100 * TOLERANCE:.0f} % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
-    names = list(dict.fromkeys(r[0] for r in rows if r[2] == 1))
+             "| rock | property | " + " | ".join(HEAD) + " |", "|---" * (len(HEAD) + 2) + "|"]
+    names = list(dict.fromkeys(r[0] for r in rows if r[2] == 1 and r[3] <= seeds))
     for name in names:
-        targets = load_material(name).targets
-        for prop, (case, metric, how) in held_metrics(name).items():
-            if prop not in PROPERTIES:
-                continue
-            label, scale, fmt = PROPERTIES[prop]
-            v = [r[4][metric] / scale for r in sorted(rows, key=lambda r: r[3])
-                 if r[0] == name and r[1] == case and r[2] == 1]
-            s = summary(v)
-            target = getattr(targets, prop) / scale
-            inside = "yes" if abs(s["mean"] - target) <= s["half"] else "no"
-            lines.append(f"| `{name}` | {label} | {how} | {target:{fmt}} | {statistics.fmean(v[:3]):{fmt}} | "
-                         f"{s['mean']:{fmt}} | ± {s['half']:{fmt}} ({100 * s['half'] / s['mean']:.0f} %) | "
-                         f"{s['sd']:{fmt}} ({100 * s['sd'] / s['mean']:.0f} %) | {inside} | "
-                         f"{100 * (s['mean'] / target - 1):+.1f} % | {specimens_for(s['sd'], s['mean'])} |")
+        lines += property_rows(rows, name, range(1, seeds + 1))
+    out = sorted({r[0] for r in rows if r[3] > seeds and r[2] == 1})
+    for name in out:
+        lines += ["", f"`{name}` out of sample, on rock.seed {seeds + 1}-{2 * seeds} (it was calibrated on seeds "
+                  f"1-{seeds}; 'seeds 1-3' here: its seeds {seeds + 1}-{seeds + 3}):", "",
+                  "| rock | property | " + " | ".join(HEAD) + " |", "|---" * (len(HEAD) + 2) + "|"]
+        lines += property_rows(rows, name, range(seeds + 1, 2 * seeds + 1))
     big = [r for r in rows if r[2] == 2]
     if big:
         name = big[0][0]
-        lines += ["", f"`{name}`'s UCS by specimen size (the same micro-parameters; seeds from 1):", "",
+        lines += ["", f"`{name}`'s UCS by specimen size (the same micro-parameters; seeds from 1). What resolves a "
+                  "mean for the same wall time: (sd / mean)² x the wall time a specimen (lower: more per second).", "",
                   "| specimen | specimens | mean UCS (MPa) | 95 % CI | sd (MPa) | wall time a specimen (s) | "
-                  "sd² x wall time (MPa² s) |", "|---|---|---|---|---|---|---|"]
+                  "(sd / mean)² x wall time (s) |", "|---|---|---|---|---|---|---|"]
         for scale, label in ((1, "10 mm x 20 mm"), (2, "20 mm x 40 mm")):
-            sel = [r for r in rows if r[0] == name and r[1] == "ucs" and r[2] == scale]
+            sel = [r for r in rows if r[0] == name and r[1] == "ucs" and r[2] == scale and r[3] <= seeds]
             s = summary([r[4]["ucs_Pa"] / 1e6 for r in sel])
             wall = statistics.fmean(r[5] for r in sel)
             lines.append(f"| {label} | {s['n']} | {s['mean']:.2f} | ± {s['half']:.2f} | {s['sd']:.2f} | {wall:.1f} | "
-                         f"{s['sd'] ** 2 * wall:.0f} |")
+                         f"{(s['sd'] / s['mean']) ** 2 * wall:.3f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -143,13 +172,16 @@ def main(argv: list[str]) -> None:
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--larger", default=None, help="also run this rock on a 20 mm x 40 mm specimen")
     ap.add_argument("--larger-seeds", type=int, default=6)
+    ap.add_argument("--holdout", default=None, help="also run this rock on seeds N+1..2N (out of sample)")
     ap.add_argument("rocks", nargs="*", help="rocks to measure (default: every shipped rock)")
     a = ap.parse_args(argv)
     if a.seeds < 3:
         ap.error("--seeds must be at least 3 (the table compares seeds 1-3 with the rest)")
+    if a.larger_seeds < 2:
+        ap.error("--larger-seeds must be at least 2 (a standard deviation needs two)")
     work = a.work or Path(tempfile.mkdtemp(prefix="dempipe-materials-population-"))
     command = "python benchmarks/materials_population.py" + (" " + " ".join(argv) if argv else "")
-    rows = measure(work, a.rocks or sorted(RETESTS), a.seeds, a.larger, a.larger_seeds, a.jobs)
+    rows = measure(work, a.rocks or sorted(RETESTS), a.seeds, a.larger, a.larger_seeds, a.holdout, a.jobs)
     sys.stdout.write(render(rows, command, a.seeds))
 
 

@@ -456,7 +456,9 @@ class Calibration:
         """UCS by the bond cohesion (seed 6.2 step 4): root search on log(tau_c / sigma_c); where
         no ratio within its bounds reaches the UCS, both strengths are scaled together to it (a
         root search on the log of the common factor, whose first guess is exact proportionality)
-        and the T/UCS ratio reached is a finding."""
+        and the T/UCS ratio reached is a finding. A flat joint: the UCS/T step
+        (`_step_ucs_flat_joint`) where the pass searches T too; otherwise both strengths scaled to
+        the UCS, the UCS/T the joints give kept (a finding says so)."""
         u_t = self.targets["ucs"]
         ok = lambda r: abs(math.exp(r) - 1) <= self.plan.aim * self.plan.tolerance
         if self.flat and "tensile" in self.targets and "tensile" in self.plan.steps:
@@ -467,6 +469,9 @@ class Calibration:
             r0 = math.log(self.ucs("ucs", self.micro)["ucs_Pa"] / u_t)
             if not ok(r0):
                 self.micro = self._scale_strengths_to_ucs(self.micro, r0, u_t, ok)
+            if "tensile" in self.targets:
+                self.findings.append("UCS: both bond strengths scaled to the UCS, T not searched (no tensile step): "
+                                     "the UCS/T the joints give kept")
             return
         last = {}
 

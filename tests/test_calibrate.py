@@ -281,21 +281,24 @@ def test_a_ucs_over_t_miss_is_split_between_ucs_and_t(tmp_path):
 
 def test_a_ucs_pass_without_the_tensile_step_scales_a_flat_joints_strengths_to_the_ucs(tmp_path):
     # `--step ucs` alone on a flat joint: no UCS/T search (a tension test would raise), both
-    # strengths x s until the UCS is within the aim; UCS = 10 sigma_c^1.2 (Pa units), so the
-    # strengths' ratio and the UCS/T the joints give are kept
+    # strengths x s until the UCS is within the aim. UCS = 1.3 u_t (sigma_c / sigma_0)^1.5: the root
+    # s = 1.3^(-1/1.5) = 0.839 is not the search's first guess (it assumes UCS ~ s^1.2), so the
+    # root search itself is exercised; the strengths' ratio, and so the joints' UCS/T, is kept
     from dempipe.calibrate import Calibration
 
     class UcsOnly(Calibration):
         def ucs(self, step, micro, strong=False):
-            return {"ucs_Pa": 10 * micro.tensile_strength ** 1.2}
+            return {"ucs_Pa": 1.3 * self.targets["ucs"] * (micro.tensile_strength / sigma0) ** 1.5}
 
         def tension(self, step, micro):
             raise AssertionError("a pass without the tensile step ran a tension test")
 
     plan = make_plan(steps=("ucs",), tolerance=0.05)
     cal = UcsOnly(load_material("medium-fj"), plan, tmp_path, RunOptions(runs_dir=tmp_path), echo=lambda s: None)
-    ratio = cal.micro.shear_strength / cal.micro.tensile_strength
+    sigma0, ratio = cal.micro.tensile_strength, cal.micro.shear_strength / cal.micro.tensile_strength
     cal.step_ucs()
-    u = 10 * cal.micro.tensile_strength ** 1.2
-    assert abs(u / cal.targets["ucs"] - 1) <= plan.aim * plan.tolerance
+    s = cal.micro.tensile_strength / sigma0
+    assert abs(1.3 * s ** 1.5 - 1) <= plan.aim * plan.tolerance
+    assert s == pytest.approx(1.3 ** (-1 / 1.5), rel=plan.aim * plan.tolerance)  # the aim, in UCS: looser in s
     assert cal.micro.shear_strength / cal.micro.tensile_strength == pytest.approx(ratio, rel=1e-12)  # round-off
+    assert any("T not searched" in f for f in cal.findings)

@@ -27,3 +27,17 @@ def test_the_specimens_for_a_tolerance_are_the_fewest_whose_interval_fits():
     assert n == 18
     assert stats.t.ppf(0.975, n - 1) * 0.1 / n ** 0.5 <= 0.05 < stats.t.ppf(0.975, n - 2) * 0.1 / (n - 1) ** 0.5
     assert materials_population.specimens_for(0.0, 100.0) == 2  # no scatter: the fewest a sd needs
+
+
+def test_a_property_row_reads_its_case_and_seeds_alone():
+    # medium's UCS on seeds 1-4: 40, 50, 60, 50 MPa -> mean 50, sd sqrt(200/3) = 8.165, CI
+    # t(0.975, 3) 3.1824 x 8.165 / 2 = 12.99 (the target 48.9 inside), +2.2 % off; a seed outside
+    # the range (99 MPa on seed 5) and another case's rows are not read
+    rows = [("medium", "ucs", 1, s, {"ucs_Pa": u * 1e6, "young_fit_Pa": 39e9, "poisson_fit": 0.25}, 1.0)
+            for s, u in ((1, 40), (2, 50), (3, 60), (4, 50), (5, 99))]
+    rows += [("medium", "tension", 1, s, {"tensile_strength_Pa": 17e6 + s * 1e5}, 1.0) for s in range(1, 5)]
+    out = materials_population.property_rows(rows, "medium", range(1, 5))
+    ucs = next(r for r in out if "UCS" in r).split(" | ")
+    assert ucs[5] == "50.00" and ucs[4] == "50.00"  # mean of 1-3 is 50 too
+    assert ucs[6].startswith("± 12.99") and ucs[7].startswith("8.16") and ucs[9] == "yes" and ucs[10] == "+2.2 %"
+    assert sum("T (MPa)" in r for r in out) == 1 and sum("nu" in r for r in out) == 1

@@ -52,8 +52,9 @@ FLAT_METRIC = METRIC | {"young": ("stiffness", "young_fit_Pa"), "poisson": ("sti
 # - the friction angle on the flat joints: the joint friction that reaches it costs the UCS
 #   (strong-fj: 62.7 deg only at joint friction 0.05, UCS 47.6 MPa against 90), and weak1-fj's joint
 #   friction is its UCS/T knob (1.61: no slit joint to trade; dempipe calibrate --flat-joint-ucs-knob);
-# - T on medium-fj: UCS/T 7.67 at best over the bonded fraction (0.3, 1), 7.35 over the joint friction
-#   (target 10; its file's comments), so its strengths were scaled to the UCS on ten specimens.
+# - T on medium-fj: neither the bonded fraction nor the joint friction reached UCS/T 10 (the findings of
+#   its 2026-12-18 03:27 and 2026-12-24 07:04 passes, benchmarks/calibrations/), so its strengths were
+#   scaled to the UCS on ten specimens.
 PARALLEL = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "measured",
             "friction_angle": "measured"}
 FLAT = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "target", "friction_angle": "measured"}
