@@ -48,10 +48,12 @@ def t95(n: int) -> float:
 
 
 def summary(values: list[float]) -> dict:
-    """Mean, sample sd and the mean's Student-t 95 % half-width of a list of one-specimen values."""
-    n = len(values)
-    mean, sd = statistics.fmean(values), statistics.stdev(values)
-    return {"n": n, "mean": mean, "sd": sd, "half": t95(n) * sd / n ** 0.5}
+    """Mean, sample sd and the mean's Student-t 95 % half-width (analysis.steady.student_ci) of a
+    list of one-specimen values."""
+    from dempipe.analysis.steady import student_ci
+
+    ci = student_ci(values)
+    return {"n": ci.batches, "mean": ci.value, "sd": statistics.stdev(values), "half": ci.half_width}
 
 
 def specimens_for(sd: float, mean: float, tolerance: float = TOLERANCE) -> int:
