@@ -69,7 +69,7 @@ def test_the_seed_studies_run_end_to_end_at_a_tiny_grade(tmp_path, cache_dir, na
     except SimulationError as exc:  # no point found a steady window: the tables and report are written
         assert "no point finished" in str(exc)
         folder = exc.run_dir
-    table = pd.read_csv(folder / "sweep.csv")
+    table = pd.read_csv(folder / "sweep.csv", dtype={"reason": object})  # all-empty reasons would read as float
     assert len(table) == 2
     # every point ran its deck: a failure here may only be the tiny cut's verdict on what it measured
     # (no steady window; on medium-fj through the tiny window, a cutter thrown above the surface)

@@ -17,6 +17,7 @@ import pytest
 
 from dempipe import sweep
 from dempipe.errors import InputError, Interrupted
+from dempipe.runs import read_status
 from dempipe.scenes import RunOptions
 from tests import launch
 from tests.conftest import TEST_ROCK
@@ -238,7 +239,13 @@ def test_a_sweep_killed_half_way_resumes_to_the_uninterrupted_table(tmp_path, re
     # not a terminal: a line per point, with what is done, failed and running
     assert out.count("point ") >= 2 and "2 done, 0 failed" in out, out
     assert _children(folder) == []  # nothing orphaned: the running decks and their workers stopped
-    for n in set(names) - set(done):  # the runs stopped are failed as interrupted, so never reused
+    # a run seen running may finish in the instant between the poll and the signal (seen in CI, on
+    # a loaded machine): that is a real finish (read_status: done with its metrics), reused below;
+    # every other run stopped is failed as interrupted, so never reused
+    late = [n for n in set(names) - set(done) if read_status(folder / n)["state"] == "done"]
+    stopped = set(names) - set(done) - set(late)
+    assert stopped, "both running runs finished before the signal reached them: nothing was interrupted"
+    for n in stopped:
         st = json.loads((folder / n / "status.json").read_text())
         assert st["state"] == "failed" and "interrupted" in st["reason"], st
     status = json.loads((folder / "status.json").read_text())
@@ -247,7 +254,7 @@ def test_a_sweep_killed_half_way_resumes_to_the_uninterrupted_table(tmp_path, re
     again = sweep.run_sweep(str(path), RunOptions(runs_dir=runs_dir, cache_dir=tmp_path / "cache"))
     assert again.path == folder
     assert {n: (folder / n / "status.json").read_text() for n in done} == done_before
-    assert sum("reusing" in m for m in again.messages) == 2
+    assert sum("reusing" in m for m in again.messages) == len(done) + len(late)
     same_table(pd.read_csv(folder / "sweep.csv"), pd.read_csv(ref.path / "sweep.csv"))
     assert json.loads((folder / "status.json").read_text())["state"] == "done"
 
