@@ -84,7 +84,9 @@ def render() -> str:
             upto = rows[: shipping[-1] + 1]
             totals.append((name, last["tests"], last["wall_time_s"], len(upto), sum(s["tests"] for _, s in upto)))
     lines += ["", "The pass that wrote the shipped file started from the file the pass before it wrote (or, for the "
-              "first, the rock's earlier file); all passes: every pass listed above up to it, failed ones included.", "",
+              "first, the rock's earlier file; where the material file's comments say so, from micro-parameters set "
+              "by hand from earlier passes' measurements); all passes: every pass listed above up to it, failed ones "
+              "included.", "",
               "| rock | tests of the pass that wrote the shipped file | its wall time (s) | within the issue's 25 tests | passes listed up to it | their tests |",
               "|---|---|---|---|---|---|"]
     for name, tests, wall, n, all_tests in totals:

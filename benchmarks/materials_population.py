@@ -14,10 +14,10 @@ specimens a mean needs for its 95 % CI to be +-5 % (the calibrations' tolerance)
 `--larger-seeds`) and compares the two sizes by what resolves a mean for the same wall time: the
 squared coefficient of variation of one specimen's UCS times its wall time (lower resolves more
 per second). `--holdout ROCK` also re-tests ROCK on seeds N+1..2N: for a rock calibrated on seeds
-1-N, the main table is in sample and this one is not.
+1-N, the main table is in sample and this one is not (repeatable: every rock calibrated on 1-N).
 
     python benchmarks/materials_population.py [--work DIR] [--seeds 10] [--jobs 2] \
-        [--larger medium-fj --larger-seeds 6] [--holdout medium-fj] [ROCK ...] > benchmarks/materials-population.md
+        [--larger medium-fj --larger-seeds 6] [--holdout medium-fj ...] [ROCK ...] > benchmarks/materials-population.md
 
 The runs go to DIR (reused when done)."""
 from __future__ import annotations
@@ -67,15 +67,15 @@ def specimens_for(sd: float, mean: float, tolerance: float = TOLERANCE) -> int:
 
 
 def measure(work: Path, names: list[str], seeds: int, larger: str | None, larger_seeds: int,
-            holdout: str | None, jobs: int):
+            holdout: list[str], jobs: int):
     """One row per (rock, case, scale, seed): the re-test's metrics and its wall time. The holdout
-    rock also runs on seeds N+1..2N (a rock calibrated on seeds 1-N is checked out of sample)."""
+    rocks also run on seeds N+1..2N (a rock calibrated on seeds 1-N is checked out of sample)."""
     from dempipe.runs import execute
     from dempipe.scenes import RunOptions
     from tests.materials.test_builtin_materials import held_metrics, retest_cases
 
     opts = RunOptions(runs_dir=work / "runs", cache_dir=work / "cache")
-    rocks = list(dict.fromkeys([*names, *(r for r in (larger, holdout) if r)]))
+    rocks = list(dict.fromkeys([*names, *([larger] if larger else []), *holdout]))
     # once per rock, before the pool: retest_cases writes a flat-joint rock's strong-bond file
     cases = {n: retest_cases(n, work) for n in rocks}
 
@@ -92,8 +92,8 @@ def measure(work: Path, names: list[str], seeds: int, larger: str | None, larger
         return sorted({case for p, (case, _, _) in held_metrics(n).items() if p in PROPERTIES})
 
     tasks = [(n, c, s, 1) for n in names for c in held(n) for s in range(1, seeds + 1)]
-    if holdout:
-        tasks += [(holdout, c, s, 1) for c in held(holdout) for s in range(seeds + 1, 2 * seeds + 1)]
+    for name in holdout:
+        tasks += [(name, c, s, 1) for c in held(name) for s in range(seeds + 1, 2 * seeds + 1)]
     if larger:
         tasks += [(larger, "ucs", s, 1) for s in range(1, seeds + 1) if (larger, "ucs", s, 1) not in tasks]
         tasks += [(larger, "ucs", s, 2) for s in range(1, larger_seeds + 1)]
@@ -174,7 +174,8 @@ def main(argv: list[str]) -> None:
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--larger", default=None, help="also run this rock on a 20 mm x 40 mm specimen")
     ap.add_argument("--larger-seeds", type=int, default=6)
-    ap.add_argument("--holdout", default=None, help="also run this rock on seeds N+1..2N (out of sample)")
+    ap.add_argument("--holdout", action="append", default=[],
+                    help="also run this rock on seeds N+1..2N (out of sample; repeatable)")
     ap.add_argument("rocks", nargs="*", help="rocks to measure (default: every shipped rock)")
     a = ap.parse_args(argv)
     if a.seeds < 3:
