@@ -16,10 +16,14 @@ squared coefficient of variation of one specimen's UCS times its wall time (lowe
 per second). `--holdout ROCK` also re-tests ROCK on seeds N+1..2N: for a rock calibrated on seeds
 1-N, the main table is in sample and this one is not (repeatable: every rock calibrated on 1-N).
 
-    python benchmarks/materials_population.py [--work DIR] [--seeds 10] [--jobs 2] \
+    python benchmarks/materials_population.py [--work DIR] [--data FILE] [--seeds 10] [--jobs 2] \
         [--larger medium-fj --larger-seeds 6] [--holdout medium-fj ...] [ROCK ...] > benchmarks/materials-population.md
 
-The runs go to DIR (reused when done)."""
+The runs go to DIR (reused when done). Each finished re-test's metrics are kept in FILE (default
+benchmarks/materials-population.json, written after every run) with its rock file's sha256: a
+later invocation re-runs only the rocks whose file changed (or re-tests it has not got), so a
+recalibrated rock's rows are re-measured without re-running the other rocks, and an interrupted
+invocation loses no finished run. The report is rendered from FILE's rows for the tasks asked."""
 from __future__ import annotations
 
 import argparse
@@ -30,10 +34,12 @@ import platform
 import statistics
 import sys
 import tempfile
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "benchmarks" / "materials-population.json"
 TOLERANCE = 0.05  # the calibrations' tolerance on UCS, E, nu, T (benchmarks/calibration-budget.md: --tolerance 0.05)
 # the properties measured (the friction angle's confined tests cost ~100 s a seed: left out), with
 # their table label, unit scale and format
@@ -66,27 +72,61 @@ def specimens_for(sd: float, mean: float, tolerance: float = TOLERANCE) -> int:
     return n
 
 
-def measure(work: Path, names: list[str], seeds: int, larger: str | None, larger_seeds: int,
+def load_data(path: Path) -> dict:
+    """FILE's rows, {"rows": [...]}; an absent file has none."""
+    return json.loads(path.read_text()) if path.exists() else {"rows": []}
+
+
+def save_data(path: Path, data: dict) -> None:
+    """Write FILE whole through a temporary file, so an interrupted write leaves the last one."""
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    os.replace(tmp, path)
+
+
+def current_rows(rows: list[dict], digest: dict[str, str]) -> list[dict]:
+    """The rows still standing: a rock being measured whose file changed since its row ran is
+    another rock, so its rows are dropped; rocks not being measured keep theirs."""
+    return [r for r in rows if r["rock"] not in digest or r["material_sha256"] == digest[r["rock"]]]
+
+
+def measure(work: Path, data_path: Path, names: list[str], seeds: int, larger: str | None, larger_seeds: int,
             holdout: list[str], jobs: int):
     """One row per (rock, case, scale, seed): the re-test's metrics and its wall time. The holdout
-    rocks also run on seeds N+1..2N (a rock calibrated on seeds 1-N is checked out of sample)."""
+    rocks also run on seeds N+1..2N (a rock calibrated on seeds 1-N is checked out of sample). A
+    task whose row FILE holds for the rock file as it is now is not run again."""
     from dempipe.runs import execute
     from dempipe.scenes import RunOptions
-    from tests.materials.test_builtin_materials import held_metrics, retest_cases
+    from tests.materials.test_builtin_materials import held_metrics, material_digest, retest_cases
 
     opts = RunOptions(runs_dir=work / "runs", cache_dir=work / "cache")
     rocks = list(dict.fromkeys([*names, *([larger] if larger else []), *holdout]))
+    digest = {n: material_digest(n) for n in rocks}
+    data = load_data(data_path)
+    data["rows"] = current_rows(data["rows"], digest)
+    kept = {(r["rock"], r["case"], r["seed"], r["scale"]): r for r in data["rows"]}
+    lock = threading.Lock()
     # once per rock, before the pool: retest_cases writes a flat-joint rock's strong-bond file
     cases = {n: retest_cases(n, work) for n in rocks}
+    machine = f"{platform.machine()}, {platform.node() or 'vm'}, {os.cpu_count()} cores"
 
     def one(task):
         name, case, seed, scale = task
+        if task in kept:
+            return kept[task]
         scene, over = cases[name][case]
         extra = [f"rock.width={0.01 * scale!r}", f"rock.height={0.02 * scale!r}"] if scale != 1 else []
         run = execute(scene, [*over, *extra, f"rock.seed={seed}"], opts)
         metrics = json.loads((run.path / "metrics.json").read_text())
-        wall = json.loads((run.path / "status.json").read_text())["wall_time_s"]
-        return name, case, scale, seed, metrics, wall
+        wanted = {m for _, (c, m, _) in held_metrics(name).items() if c == case} | {"ucs_Pa"}
+        row = {"rock": name, "material_sha256": digest[name], "case": case, "scale": scale, "seed": seed,
+               "metrics": {m: metrics[m] for m in sorted(wanted) if m in metrics},
+               "wall_time_s": json.loads((run.path / "status.json").read_text())["wall_time_s"],
+               "date": f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC", "machine": machine}
+        with lock:
+            data["rows"].append(row)
+            save_data(data_path, data)
+        return row
 
     def held(n):
         return sorted({case for p, (case, _, _) in held_metrics(n).items() if p in PROPERTIES})
@@ -98,7 +138,9 @@ def measure(work: Path, names: list[str], seeds: int, larger: str | None, larger
         tasks += [(larger, "ucs", s, 1) for s in range(1, seeds + 1) if (larger, "ucs", s, 1) not in tasks]
         tasks += [(larger, "ucs", s, 2) for s in range(1, larger_seeds + 1)]
     with ThreadPoolExecutor(jobs) as pool:
-        return list(pool.map(one, tasks))
+        out = list(pool.map(one, tasks))
+    return [(r["rock"], r["case"], r["scale"], r["seed"], r["metrics"], r["wall_time_s"]) for r in out], \
+        sorted({r["date"] for r in out})
 
 
 HEAD = ["held", "target", "seeds 1-3", "mean", "95 % CI", "sd", "sd of a mean of three", "target in the CI",
@@ -130,9 +172,11 @@ def property_rows(rows, name: str, seed_range: range) -> list[str]:
     return out
 
 
-def render(rows, command: str, seeds: int) -> str:
+def render(rows, command: str, seeds: int, dates: list[str] | None = None) -> str:
+    measured = (f"; the re-tests, kept in benchmarks/materials-population.json, ran {dates[0]} to {dates[-1]}"
+                if dates and dates[0] != dates[-1] else "")
     lines = [f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
-             f"({platform.node() or 'vm'}, {os.cpu_count()} cores): each shipped rock's re-tests at the scenes' "
+             f"({platform.node() or 'vm'}, {os.cpu_count()} cores{measured}): each shipped rock's re-tests at the scenes' "
              f"defaults (10 mm x 20 mm; tests/materials' cases: a flat-joint rock's E and nu on strong bonds) on "
              f"rock.seed 1-{seeds}, every property the rock has a target for but the friction angle. Held: as the "
              f"re-tests hold it, to its target or as measured (the model does not reach the target). Mean: of the "
@@ -170,6 +214,7 @@ def main(argv: list[str]) -> None:
 
     ap = argparse.ArgumentParser()
     ap.add_argument("--work", type=Path, default=None)
+    ap.add_argument("--data", type=Path, default=DATA, help="the re-tests' rows, kept between invocations")
     ap.add_argument("--seeds", type=int, default=10)
     ap.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--larger", default=None, help="also run this rock on a 20 mm x 40 mm specimen")
@@ -184,8 +229,9 @@ def main(argv: list[str]) -> None:
         ap.error("--larger-seeds must be at least 2 (a standard deviation needs two)")
     work = a.work or Path(tempfile.mkdtemp(prefix="dempipe-materials-population-"))
     command = "python benchmarks/materials_population.py" + (" " + " ".join(argv) if argv else "")
-    rows = measure(work, a.rocks or sorted(RETESTS), a.seeds, a.larger, a.larger_seeds, a.holdout, a.jobs)
-    sys.stdout.write(render(rows, command, a.seeds))
+    rows, dates = measure(work, a.data, a.rocks or sorted(RETESTS), a.seeds, a.larger, a.larger_seeds, a.holdout,
+                          a.jobs)
+    sys.stdout.write(render(rows, command, a.seeds, dates))
 
 
 if __name__ == "__main__":

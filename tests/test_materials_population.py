@@ -41,3 +41,29 @@ def test_a_property_row_reads_its_case_and_seeds_alone():
     assert ucs[5] == "50.00" and ucs[4] == "50.00"  # mean of 1-3 is 50 too
     assert ucs[6].startswith("± 12.99") and ucs[7].startswith("8.16") and ucs[9] == "yes" and ucs[10] == "+2.2 %"
     assert sum("T (MPa)" in r for r in out) == 1 and sum("nu" in r for r in out) == 1
+
+
+def test_a_rock_file_changed_since_its_rows_ran_loses_them_and_only_it(tmp_path):
+    # rows of medium under its file's digest stand, a medium row under another digest is dropped,
+    # a rock not being measured keeps its rows whatever their digest
+    rows = [{"rock": "medium", "material_sha256": "now", "seed": 1}, {"rock": "medium", "material_sha256": "old", "seed": 2},
+            {"rock": "weak", "material_sha256": "old", "seed": 1}]
+    kept = materials_population.current_rows(rows, {"medium": "now"})
+    assert [(r["rock"], r["seed"]) for r in kept] == [("medium", 1), ("weak", 1)]
+
+
+def test_rows_kept_for_the_rock_file_as_it_is_are_not_run_again(tmp_path):
+    # every task of medium on seeds 1-3 is in the data file under medium's digest: measure reads
+    # them back and starts no run (no run folder is made)
+    from tests.materials.test_builtin_materials import material_digest
+
+    data = tmp_path / "population.json"
+    digest = material_digest("medium")
+    rows = [{"rock": "medium", "material_sha256": digest, "case": case, "scale": 1, "seed": s,
+             "metrics": {"ucs_Pa": 4e7 + s}, "wall_time_s": 1.0, "date": f"2026-01-0{s} 00:00 UTC", "machine": "m"}
+            for case in ("tension", "ucs") for s in (1, 2, 3)]
+    materials_population.save_data(data, {"rows": rows})
+    out, dates = materials_population.measure(tmp_path / "work", data, ["medium"], 3, None, 2, [], 1)
+    assert sorted((r[1], r[3]) for r in out) == [(c, s) for c in ("tension", "ucs") for s in (1, 2, 3)]
+    assert dates == ["2026-01-01 00:00 UTC", "2026-01-02 00:00 UTC", "2026-01-03 00:00 UTC"]
+    assert not (tmp_path / "work" / "runs").exists()
