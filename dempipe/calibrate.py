@@ -576,8 +576,12 @@ class Calibration:
             r = ratio_residual(x)  # reused: tested in the search
         base = _with(self.micro, **knob(x))
         u_aim = u_t * math.exp(r / 2)
-        # UCS within this of u_aim keeps both UCS (r/2 + it) and T (-r/2 + it) within the aim
-        room = max(0.0, math.log1p(aim) - abs(r) / 2)
+        # UCS within this of u_aim keeps both UCS (r/2 + it) and T (-r/2 + it) within the aim; at least
+        # half the aim, or a ratio near its bound leaves the noisy scaling search no room to stop in.
+        # A ratio out of reach misses both by r/2 whatever the scaling does (its finding says so):
+        # the UCS gets the whole aim, so the step ends and the re-test runs
+        reach = math.log1p(aim)
+        room = max(reach - abs(r) / 2, reach / 2) if ok_ratio(r) else reach
         ok_split = lambda q: abs(q) <= room
         r_base = math.log(self.ucs("ucs", base)["ucs_Pa"] / u_aim)  # reused
         self.micro = base if ok_split(r_base) else self._scale_strengths_to_ucs(base, r_base, u_aim, ok_split)

@@ -279,6 +279,29 @@ def test_a_ucs_over_t_miss_is_split_between_ucs_and_t(tmp_path):
     assert t / t_t - 1 == pytest.approx(1 / math.sqrt(1.03) - 1, abs=0.005)
 
 
+def test_a_ucs_over_t_out_of_reach_ends_the_step_with_the_ucs_at_its_share(tmp_path):
+    # weak1-fj on ten seeds (2026-12-24): UCS/T 8.29 at the joint friction's bound, target 10. The
+    # miss, ln(0.829) = -0.188, is split: UCS aimed at 21.59 x sqrt(0.829) = 19.66 MPa. From T on its
+    # target (UCS 8.29 x 2.159 = 17.90 MPa, -9.4 % from the aim) the scaling's first guess, UCS ~
+    # s^1.2 on a law linear in s, lands 1.6 % off: within the aim (2.5 %), so one UCS test; a room of
+    # zero (the aim less half the miss) kept the search going to its xtol (the real pass spent its
+    # budget so, and wrote an untested file)
+    calls = []
+
+    def law(m):
+        calls.append(m.tensile_strength)
+        return 8.29 * m.tensile_strength / 2
+
+    cal = _analytic_calibration(tmp_path, law, "joint_friction")
+    u_t, t_t = cal.targets["ucs"], cal.targets["tensile"]
+    cal._step_ucs_flat_joint(u_t, t_t)
+    u_aim = u_t * math.sqrt(8.29 / 10)
+    assert abs(8.29 * cal.micro.tensile_strength / 2 / u_aim - 1) <= cal.plan.aim * cal.plan.tolerance
+    assert any("gives UCS/T at best 8.29" in f for f in cal.findings)
+    scaling = [s for s in calls if s != calls[0]]
+    assert len(scaling) == 1, scaling
+
+
 def test_a_ucs_pass_without_the_tensile_step_scales_a_flat_joints_strengths_to_the_ucs(tmp_path):
     # `--step ucs` alone on a flat joint: no UCS/T search (a tension test would raise), both
     # strengths x s until the UCS is within the aim. UCS = 1.3 u_t (sigma_c / sigma_0)^1.5: the root
