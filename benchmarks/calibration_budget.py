@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import datetime
 import json
+import math
 import os
 import platform
 import shutil
@@ -58,7 +59,7 @@ def render() -> str:
              f"{os.cpu_count()} cores) from the calibrations' own summaries (benchmarks/calibrations/*.json, each "
              f"the summary.json `dempipe calibrate` wrote). Tests: simulated tests run (a confined test counts one per "
              f"pressure, an averaged test one per specimen); reused tests cost none. Worst error: the kept re-test's, "
-             f"over the targets the pass searched, in units of its tolerance (within: <= 1).\n",
+             f"over the targets the pass searched, in units of its tolerance (within: <= 1; '-': the pass kept no complete re-test).\n",
              "| rock | pass (UTC) | steps | specimens per test | tolerance | tests | reused | wall time (s) | worst error / tolerance | stopped | ships |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     totals = []
@@ -73,7 +74,7 @@ def render() -> str:
             when = datetime.datetime.strptime(stamp, "%Y%m%dT%H%M%S").strftime("%Y-%m-%d %H:%M")
             lines.append(f"| `{name}` | {when} | {', '.join(plan['steps'])} | {plan.get('seeds', 1)} | "
                          f"{100 * plan['tolerance']:.0f} % | {s['tests']} | {s['tests_reused']} | {s['wall_time_s']:.0f} | "
-                         f"{worst:.2f} | {s['stop']} | {'yes' if ships(s) else 'no'} |")
+                         f"{'-' if math.isnan(worst) else f'{worst:.2f}'} | {s['stop']} | {'yes' if ships(s) else 'no'} |")
         if shipping:
             # the pass that wrote the file: the first of the last unbroken run of passes that keep
             # its parameters (a later one that ends where it began is a re-run, counted in the total)
