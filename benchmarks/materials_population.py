@@ -172,8 +172,8 @@ def property_rows(rows, name: str, seed_range: range) -> list[str]:
     return out
 
 
-def render(rows, command: str, seeds: int, dates: list[str] | None = None) -> str:
-    measured = (f"; the re-tests, kept in benchmarks/materials-population.json, ran {dates[0]} to {dates[-1]}"
+def render(rows, command: str, seeds: int, dates: list[str] | None = None, kept_in: str = "") -> str:
+    measured = (f"; the re-tests, kept in {kept_in}, ran {dates[0]} to {dates[-1]}"
                 if dates and dates[0] != dates[-1] else "")
     lines = [f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
              f"({platform.node() or 'vm'}, {os.cpu_count()} cores{measured}): each shipped rock's re-tests at the scenes' "
@@ -231,7 +231,9 @@ def main(argv: list[str]) -> None:
     command = "python benchmarks/materials_population.py" + (" " + " ".join(argv) if argv else "")
     rows, dates = measure(work, a.data, a.rocks or sorted(RETESTS), a.seeds, a.larger, a.larger_seeds, a.holdout,
                           a.jobs)
-    sys.stdout.write(render(rows, command, a.seeds, dates))
+    data = a.data.resolve()
+    kept_in = str(data.relative_to(ROOT)) if data.is_relative_to(ROOT) else str(data)
+    sys.stdout.write(render(rows, command, a.seeds, dates, kept_in))
 
 
 if __name__ == "__main__":
