@@ -184,6 +184,27 @@ def test_a_rock_is_marked_calibrated_unless_its_first_comment_says_why_not(name)
         assert m.calibrated and "NOT CALIBRATED" not in text, f"{name}: run `dempipe calibrate {name}` and ship the result"
 
 
+@pytest.mark.parametrize("name", sorted(RETESTS))
+def test_a_rocks_summary_states_no_number_but_its_targets(name):
+    """`dempipe calibrate` copies the base file's one-line summary into the file it writes, so a
+    micro-parameter quoted there goes stale at the next calibration (strong-fj's "89.5 % of joints
+    bonded" outlived two passes that moved the fraction). A summary may cite the seed (Table 6-1,
+    chapter 4) and state a target in its unit; nothing else with a number."""
+    import re
+
+    m = load_material(name)
+    text = re.sub(r"\b(Table|chapter|section|Fig\.|Figure|Figs)\s+[\d.\-]+", "", m.summary)
+    units = {"MPa": (1e6, ("ucs", "tensile")), "GPa": (1e9, ("young",))}
+    for number, unit in re.findall(r"(?<![\w.])(\d+(?:\.\d+)?)\s*([A-Za-z%]*)", text):
+        assert unit in units, f"{name}: summary {m.summary!r} states {number} {unit}".rstrip()
+        scale, props = units[unit]
+        targets = [getattr(m.targets, p) for p in props if getattr(m.targets, p) is not None]
+        # as written: to the digits printed (48.9 MPa is 4.89e7 Pa to half a unit in the last digit)
+        half = 0.5 * 10 ** -len(number.partition(".")[2])
+        assert any(abs(t / scale - float(number)) <= half for t in targets), \
+            f"{name}: summary {m.summary!r} states {number} {unit}, not a target of the file"
+
+
 def _check(name: str, runs: dict) -> None:
     off = []
     for prop, (case, metric, how) in held_metrics(name).items():
