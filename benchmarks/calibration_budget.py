@@ -84,19 +84,65 @@ def render() -> str:
             last = rows[first][1]
             upto = rows[: shipping[-1] + 1]
             totals.append((name, last["tests"], last["wall_time_s"], len(upto), sum(s["tests"] for _, s in upto)))
+    floors = resolving_floor()
     lines += ["", "The pass that wrote the shipped file started from the file the pass before it wrote (or, for the "
               "first, the rock's earlier file; where the material file's comments say so, from micro-parameters set "
               "by hand from earlier passes' measurements); all passes: every pass listed above up to it, failed ones "
-              "included.", "",
-              "| rock | tests of the pass that wrote the shipped file | its wall time (s) | within the issue's 25 tests | passes listed up to it | their tests |",
-              "|---|---|---|---|---|---|"]
+              "included. The floor: the fewest tests one complete re-test needs for the 95 % interval of each "
+              "property held to its target to be within the 5 % tolerance (`specimens_for` in "
+              "benchmarks/materials_population.py, from one specimen's seed-to-seed sd on seeds 1-10 of the shipped "
+              "file, benchmarks/materials-population.json), summed over the re-test's kinds of test (a flat-joint "
+              "rock's E and nu are a strong-bond test of their own); the property that sets each kind's count is "
+              "named. A calibration that shows its targets met to 5 % on the rock, not on its own few specimens, "
+              "costs at least this, before any search.", "",
+              "| rock | tests of the pass that wrote the shipped file | its wall time (s) | within the issue's 25 tests | passes listed up to it | their tests | floor: tests to resolve the targets to 5 % |",
+              "|---|---|---|---|---|---|---|"]
     for name, tests, wall, n, all_tests in totals:
-        lines.append(f"| `{name}` | {tests} | {wall:.0f} | {'yes' if tests <= 25 else '**no**'} | {n} | {all_tests} |")
+        lines.append(f"| `{name}` | {tests} | {wall:.0f} | {'yes' if tests <= 25 else '**no**'} | {n} | {all_tests} | "
+                     f"{floors.get(name, '-')} |")
     missing = sorted(set(builtin_materials()) - {t[0] for t in totals})
     if missing:
         lines.append(f"\nNo summary here ships: {', '.join(f'`{m}`' for m in missing)} (their files' comments tell how "
                      f"they were made).")
     return "\n".join(lines) + "\n"
+
+
+def resolving_floor() -> dict[str, str]:
+    """{rock: 'N (case: property n, ...)'} for every rock with rows of its shipped file in the
+    population data (`floor_of`)."""
+    from benchmarks.materials_population import DATA, load_data
+    from tests.materials.test_builtin_materials import held_metrics, material_digest
+
+    rows = load_data(DATA)["rows"]
+    out = {}
+    for name in sorted({r["rock"] for r in rows}):
+        need = floor_of(rows, name, held_metrics(name), material_digest(name))
+        if need:
+            out[name] = f"{sum(n for n, _ in need.values())} (" + ", ".join(
+                f"{case}: {prop} {n}" for case, (n, prop) in sorted(need.items())) + ")"
+    return out
+
+
+def floor_of(rows: list[dict], name: str, held: dict, digest: str, seeds: range = range(1, 11)) -> dict:
+    """{case: (specimens, property)}: for each kind of re-test, the specimens its mean needs for the
+    95 % interval of every property held to its target to be within the tolerance, and the property
+    that needs the most; from the population rows of that rock file (sha256 `digest`) on `seeds`."""
+    import statistics
+
+    from benchmarks.materials_population import PROPERTIES, TOLERANCE, specimens_for
+
+    need: dict = {}
+    for prop, (case, metric, how) in held.items():
+        if how != "target" or prop not in PROPERTIES:
+            continue
+        v = [r["metrics"][metric] for r in rows if r["rock"] == name and r["case"] == case and r["scale"] == 1
+             and r["seed"] in seeds and r["material_sha256"] == digest and metric in r["metrics"]]
+        if len(v) < 3:
+            continue
+        n = specimens_for(statistics.stdev(v), statistics.fmean(v), TOLERANCE)
+        if n > need.get(case, (0, ""))[0]:
+            need[case] = (n, prop)
+    return need
 
 
 if __name__ == "__main__":
