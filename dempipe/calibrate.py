@@ -251,6 +251,7 @@ class Calibration:
     t_unreachable: bool = False
     verified: Optional[tuple] = None  # (micro, reached) of the last complete re-test
     retests: list = field(default_factory=list)  # every complete re-test, in order
+    _unbroken: dict = field(default_factory=dict, repr=False)  # strong-bond tests with no break, by stiffness
     t0: float = field(default_factory=time.time)
 
     @property
@@ -363,7 +364,22 @@ class Calibration:
 
     def ucs(self, step: str, micro: Micro, strong: bool = False) -> dict:
         factor, extra = strong_bond_test(self.base, micro, self.plan) if strong else (1.0, [])
+        if strong:
+            # a strong-bond test in which no bond broke is a function of the stiffnesses, the
+            # friction and the joints' fractions alone: the bond strengths never act. A test at the
+            # same ones with other strengths (a re-test after the strength steps) is that one again
+            # (strong-fj's pass of 2026-12-24 17:15 re-ran ten specimens so, to the last digit of E
+            # and nu)
+            key = (micro.modulus, micro.stiffness_ratio, micro.friction, micro.bonded_fraction,
+                   micro.gapped_fraction)
+            if key in self._unbroken:
+                m = dict(self._unbroken[key], reused=True)
+                self.reused += self.plan.seeds
+                self._record(step, "ucs-strong", micro, factor, m)
+                return m
         m = self._run("ucs", apply(self.base, micro, factor), extra, 1)
+        if strong and m.get("bonds_broken") == 0:
+            self._unbroken[key] = m
         self._record(step, "ucs-strong" if strong else "ucs", micro, factor, m)
         return m
 
@@ -439,7 +455,8 @@ class Calibration:
             self.reached["tensile"] = m["tensile_strength_Pa"]
             return math.log(m["tensile_strength_Pa"] / t_t)
 
-        x0 = math.log(self.micro.tensile_strength)
+        start = self.micro.tensile_strength
+        x0 = math.log(start)
         lo, hi = x0 - math.log(100.0), x0 + math.log(100.0)
         ok = lambda r: abs(math.exp(r) - 1) <= self.plan.aim * self.plan.tolerance
         r0 = residual(x0)
@@ -450,7 +467,7 @@ class Calibration:
         except Unreachable as exc:
             x = exc.args[0]
             self.findings.append(f"T: sigma_c within x100 of its start does not reach {t_t:.4g} Pa")
-        self.micro.tensile_strength = math.exp(x)
+        self.micro.tensile_strength = _snap(math.exp(x), start)
 
     def step_ucs(self) -> None:
         """UCS by the bond cohesion (seed 6.2 step 4): root search on log(tau_c / sigma_c); where
@@ -756,9 +773,20 @@ def average_metrics(per_specimen: list[dict]) -> dict:
 
 
 def _with(micro: Micro, **changes) -> Micro:
+    """The micro-parameters with these changed; a change of round-off alone is none, so that a
+    search's first trial at its start point is the test already run there (exp(log(x)) is not x
+    to the last bit, and a new bit is a new material file: strong-fj's pass of 2026-12-24 17:15
+    re-ran its re-test's ten tension tests so, to the same T)."""
     d = dict(micro.__dict__)
-    d.update(changes)
+    d.update({k: _snap(v, d[k]) for k, v in changes.items()})
     return Micro(**d)
+
+
+def _snap(value, old):
+    """`old` where `value` differs from it by round-off alone (1e-12 relative), else `value`."""
+    if isinstance(value, float) and isinstance(old, float) and abs(value - old) <= 1e-12 * abs(old):
+        return old
+    return value
 
 
 def _get(m: dict, key: str, scale: float):

@@ -1,6 +1,7 @@
 import json
 import math
 import tomllib
+from dataclasses import replace
 
 import pandas as pd
 import pytest
@@ -325,3 +326,45 @@ def test_a_ucs_pass_without_the_tensile_step_scales_a_flat_joints_strengths_to_t
     assert s == pytest.approx(1.3 ** (-1 / 1.5), rel=plan.aim * plan.tolerance)  # the aim, in UCS: looser in s
     assert cal.micro.shear_strength / cal.micro.tensile_strength == pytest.approx(ratio, rel=1e-12)  # round-off
     assert any("T not searched" in f for f in cal.findings)
+
+
+def test_a_change_of_round_off_alone_is_no_change():
+    # strong-fj's sigma_c of 2026-12-24: exp(log(x)) differs from x in the last bit, which made a new
+    # material file and re-ran a re-test's ten tension tests to the same T
+    from dempipe.calibrate import _with
+
+    x = 31227607.999875546
+    assert math.exp(math.log(x)) != x  # the round-off this guards against
+    m = Micro(6.6e10, 2.55, x, 4.19e8, 1.09, 0.86, 0.0)
+    assert _with(m, tensile_strength=math.exp(math.log(x))).tensile_strength == x
+    assert _with(m, tensile_strength=x * (1 + 1e-9)).tensile_strength == x * (1 + 1e-9)  # a real change stays
+
+
+def test_a_strong_bond_test_with_no_break_is_not_run_again_for_other_strengths(tmp_path):
+    """Its bonds never act (none broke), so the same stiffnesses with other strengths are the same
+    test: reused, costing nothing, one row; a test in which a bond broke is not reused."""
+    from dempipe.calibrate import Calibration
+
+    runs = []
+
+    class Counted(Calibration):
+        def _run(self, scenario, material, extra, cost):
+            runs.append(material.bond.tensile_strength)
+            self.tests += cost * self.plan.seeds
+            broken = 0 if material.contact.stiffness_ratio < 3 else 2
+            return {"young_fit_Pa": 4.5e10, "poisson_fit": 0.2, "bonds_broken": broken,
+                    "run_dir": str(tmp_path / f"ucs-{len(runs)}"), "reused": False}
+
+    cal = Counted(load_material("strong-fj"), CalibrationPlan(seeds=10, jobs=2), tmp_path,
+                  RunOptions(runs_dir=tmp_path), echo=lambda s: None)
+    m = Micro.of(cal.base)
+    first = cal.ucs("stiffness", m, strong=True)
+    again = cal.ucs("verify", replace(m, tensile_strength=m.tensile_strength * 0.9), strong=True)
+    assert len(runs) == 1 and cal.tests == 10 and cal.reused == 10
+    assert again["young_fit_Pa"] == first["young_fit_Pa"] and len(cal.rows) == 1
+    cal.ucs("stiffness", replace(m, stiffness_ratio=2.0), strong=True)  # other stiffnesses: a new test
+    assert len(runs) == 2
+    soft = replace(m, stiffness_ratio=4.0)  # here bonds broke: the strengths acted
+    cal.ucs("stiffness", soft, strong=True)
+    cal.ucs("verify", replace(soft, tensile_strength=m.tensile_strength * 0.9), strong=True)
+    assert len(runs) == 4
