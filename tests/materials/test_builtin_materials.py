@@ -55,9 +55,6 @@ FLAT_METRIC = METRIC | {"young": ("stiffness", "young_fit_Pa"), "poisson": ("sti
 # - T on medium-fj: neither the bonded fraction nor the joint friction reached UCS/T 10 (the findings of
 #   its 2026-12-18 03:27 and 2026-12-24 07:04 passes, benchmarks/calibrations/), so its strengths were
 #   scaled to the UCS on ten specimens;
-# - nu on strong-fj: on ten specimens its stiffness and strengths interact (the pass that brought the
-#   strong-bond nu within 5 % moved the UCS +12 %; its file's comments), so the file keeps UCS, E and T
-#   and misses nu by +11.8 % on their mean;
 # - the UCS on weak1-fj: with no slit joint its UCS/T knob is the joint friction, which at its bound (2.0)
 #   gives UCS/T 8.3-9.0 on ten specimens against 10 (the findings of its 2026-12-24 passes), so its UCS is
 #   -8.1 % on their mean, T, E and nu within 5 %.
@@ -66,7 +63,7 @@ PARALLEL = {"ucs": "target", "young": "target", "poisson": "target", "tensile": 
 FLAT = {"ucs": "target", "young": "target", "poisson": "target", "tensile": "target", "friction_angle": "measured"}
 RETESTS = {"medium": PARALLEL, "weak": PARALLEL, "strong": PARALLEL, "medium-rotational": PARALLEL,
            "carthage": {"ucs": "target"},  # the seed gives chapter 4's rock a UCS alone
-           "medium-fj": FLAT | {"tensile": "measured"}, "strong-fj": FLAT | {"poisson": "measured"},
+           "medium-fj": FLAT | {"tensile": "measured"}, "strong-fj": FLAT,
            "weak1-fj": FLAT | {"ucs": "measured"}, "weak2-fj": FLAT}
 
 
