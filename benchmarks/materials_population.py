@@ -147,8 +147,9 @@ HEAD = ["held", "target", "seeds 1-3", "mean", "95 % CI", "sd", "sd of a mean of
         "mean / target", "specimens for +-5 %"]
 
 
-def property_rows(rows, name: str, seed_range: range) -> list[str]:
-    """One table row per property the rock has a target for, over the seeds in seed_range."""
+def property_stats(rows, name: str, seed_range: range) -> list[dict]:
+    """Per property the rock has a target for, over the seeds in seed_range: its values, their
+    summary, the target, and whether the target lies in the mean's 95 % interval."""
     from dempipe.components.material import load_material
     from tests.materials.test_builtin_materials import held_metrics
 
@@ -163,13 +164,37 @@ def property_rows(rows, name: str, seed_range: range) -> list[str]:
             continue
         s = summary(v)
         target = getattr(targets, prop) / scale
-        inside = "yes" if abs(s["mean"] - target) <= s["half"] else "no"
-        out.append(f"| `{name}` | {label} | {how} | {target:{fmt}} | {statistics.fmean(v[:3]):{fmt}} | "
+        out.append({"rock": name, "prop": prop, "label": label, "fmt": fmt, "how": how, "values": v, "s": s,
+                    "target": target, "inside": abs(s["mean"] - target) <= s["half"]})
+    return out
+
+
+def property_rows(rows, name: str, seed_range: range) -> list[str]:
+    """One table row per property the rock has a target for, over the seeds in seed_range."""
+    out = []
+    for p in property_stats(rows, name, seed_range):
+        s, fmt, target, v = p["s"], p["fmt"], p["target"], p["values"]
+        out.append(f"| `{name}` | {p['label']} | {p['how']} | {target:{fmt}} | {statistics.fmean(v[:3]):{fmt}} | "
                    f"{s['mean']:{fmt}} | ± {s['half']:{fmt}} ({100 * s['half'] / s['mean']:.0f} %) | "
                    f"{s['sd']:{fmt}} ({100 * s['sd'] / s['mean']:.0f} %) | "
-                   f"{100 * s['sd'] / 3 ** 0.5 / s['mean']:.0f} % | {inside} | "
+                   f"{100 * s['sd'] / 3 ** 0.5 / s['mean']:.0f} % | {'yes' if p['inside'] else 'no'} | "
                    f"{100 * (s['mean'] / target - 1):+.1f} % | {specimens_for(s['sd'], s['mean'])} |")
     return out
+
+
+def out_of_sample_line(rows, names: list[str], seeds: int) -> str:
+    """How the targets held to fared on the seeds the rocks were not calibrated on."""
+    held = [p for n in names for p in property_stats(rows, n, range(seeds + 1, 2 * seeds + 1)) if p["how"] == "target"]
+    if not held:
+        return ""
+    outside = [f"{p['rock']}'s {p['label'].split(' ')[0]}" for p in held if not p["inside"]]
+    worst = max(held, key=lambda p: abs(p["s"]["mean"] / p["target"] - 1))
+    return (f"Out of sample: of the {len(held)} properties the rocks above are held to their targets for, "
+            f"{len(held) - len(outside)} have the target inside their mean's 95 % interval"
+            + (f" (outside: {', '.join(outside)})" if outside else "")
+            + f"; the mean farthest from its target is {worst['rock']}'s {worst['label'].split(' ')[0]}, "
+              f"{100 * (worst['s']['mean'] / worst['target'] - 1):+.1f} %, against the calibrations' "
+              f"{100 * TOLERANCE:.0f} %.")
 
 
 def render(rows, command: str, seeds: int, dates: list[str] | None = None, kept_in: str = "") -> str:
@@ -193,6 +218,8 @@ def render(rows, command: str, seeds: int, dates: list[str] | None = None, kept_
                   f"1-{seeds}; 'seeds 1-3' here: its seeds {seeds + 1}-{seeds + 3}):", "",
                   "| rock | property | " + " | ".join(HEAD) + " |", "|---" * (len(HEAD) + 2) + "|"]
         lines += property_rows(rows, name, range(seeds + 1, 2 * seeds + 1))
+    if out:
+        lines += ["", out_of_sample_line(rows, out, seeds)]
     big = [r for r in rows if r[2] == 2]
     if big:
         name = big[0][0]

@@ -67,3 +67,15 @@ def test_rows_kept_for_the_rock_file_as_it_is_are_not_run_again(tmp_path):
     assert sorted((r[1], r[3]) for r in out) == [(c, s) for c in ("tension", "ucs") for s in (1, 2, 3)]
     assert dates == ["2026-01-01 00:00 UTC", "2026-01-02 00:00 UTC", "2026-01-03 00:00 UTC"]
     assert not (tmp_path / "work" / "runs").exists()
+
+
+def test_the_out_of_sample_line_counts_the_targets_inside_their_intervals_and_names_the_others():
+    # medium on seeds 5-8 (calibrated on 1-4): UCS 40, 50, 60, 50 MPa has 48.9 inside 50 +- 12.99;
+    # E 30, 31, 32, 31 GPa misses 39.14 (31 +- 1.30, -20.8 %, the farthest); nu 0.25 each: inside
+    # (a zero-width interval on the target); T is held as measured: not counted
+    rows = [("medium", "ucs", 1, s + 4, {"ucs_Pa": u * 1e6, "young_fit_Pa": e * 1e9, "poisson_fit": 0.25}, 1.0)
+            for s, u, e in ((1, 40, 30), (2, 50, 31), (3, 60, 32), (4, 50, 31))]
+    rows += [("medium", "tension", 1, s + 4, {"tensile_strength_Pa": 17e6 + s * 1e5}, 1.0) for s in range(1, 5)]
+    line = materials_population.out_of_sample_line(rows, ["medium"], 4)
+    assert "of the 3 properties" in line and "2 have the target inside" in line
+    assert "(outside: medium's E)" in line and "medium's E, -20.8 %" in line
