@@ -365,21 +365,24 @@ class Calibration:
     def ucs(self, step: str, micro: Micro, strong: bool = False) -> dict:
         factor, extra = strong_bond_test(self.base, micro, self.plan) if strong else (1.0, [])
         if strong:
-            # a strong-bond test in which no bond broke is a function of the stiffnesses, the
-            # friction and the joints' fractions alone: the bond strengths never act. A test at the
-            # same ones with other strengths (a re-test after the strength steps) is that one again
+            # a strong-bond test in which no bond broke (no joint deleted, no element cracked) is a
+            # function of the stiffnesses, the friction and the joints' fractions alone: the bond
+            # strengths never acted, and would not at any strengths as high. A test at the same ones
+            # with strengths at least as high (a re-test after the strength steps) is that one again
             # (strong-fj's pass of 2026-12-24 17:15 re-ran ten specimens so, to the last digit of E
             # and nu)
             key = (micro.modulus, micro.stiffness_ratio, micro.friction, micro.bonded_fraction,
                    micro.gapped_fraction)
-            if key in self._unbroken:
-                m = dict(self._unbroken[key], reused=True)
+            strengths = (micro.tensile_strength * factor, micro.shear_strength * factor)
+            hit = self._unbroken.get(key)
+            if hit is not None and not self.options.force and all(a >= b for a, b in zip(strengths, hit[1])):
+                m = dict(hit[0], reused=True)
                 self.reused += self.plan.seeds
                 self._record(step, "ucs-strong", micro, factor, m)
                 return m
         m = self._run("ucs", apply(self.base, micro, factor), extra, 1)
-        if strong and m.get("bonds_broken") == 0:
-            self._unbroken[key] = m
+        if strong and all(m.get(k, 1) == 0 for k in ("bonds_broken", "cracks_tensile", "cracks_shear")):
+            self._unbroken[key] = (m, strengths)
         self._record(step, "ucs-strong" if strong else "ucs", micro, factor, m)
         return m
 

@@ -340,9 +340,11 @@ def test_a_change_of_round_off_alone_is_no_change():
     assert _with(m, tensile_strength=x * (1 + 1e-9)).tensile_strength == x * (1 + 1e-9)  # a real change stays
 
 
-def test_a_strong_bond_test_with_no_break_is_not_run_again_for_other_strengths(tmp_path):
-    """Its bonds never act (none broke), so the same stiffnesses with other strengths are the same
-    test: reused, costing nothing, one row; a test in which a bond broke is not reused."""
+def test_a_strong_bond_test_with_no_break_is_not_run_again_at_strengths_as_high(tmp_path):
+    """Its bonds never acted (no joint deleted, no element cracked), nor would they at strengths as
+    high, so the same stiffnesses, friction and fractions with such strengths are the same test:
+    reused, costing nothing, one row. Lower strengths, another friction or fraction, or a test in
+    which an element cracked are run."""
     from dempipe.calibrate import Calibration
 
     runs = []
@@ -351,20 +353,36 @@ def test_a_strong_bond_test_with_no_break_is_not_run_again_for_other_strengths(t
         def _run(self, scenario, material, extra, cost):
             runs.append(material.bond.tensile_strength)
             self.tests += cost * self.plan.seeds
-            broken = 0 if material.contact.stiffness_ratio < 3 else 2
-            return {"young_fit_Pa": 4.5e10, "poisson_fit": 0.2, "bonds_broken": broken,
-                    "run_dir": str(tmp_path / f"ucs-{len(runs)}"), "reused": False}
+            cracked = 0 if material.contact.stiffness_ratio < 3 else 2  # a flat joint's cracks: joints stay
+            return {"young_fit_Pa": 4.5e10, "poisson_fit": 0.2, "bonds_broken": 0, "cracks_tensile": cracked,
+                    "cracks_shear": 0, "run_dir": str(tmp_path / f"ucs-{len(runs)}"), "reused": False}
 
     cal = Counted(load_material("strong-fj"), CalibrationPlan(seeds=10, jobs=2), tmp_path,
                   RunOptions(runs_dir=tmp_path), echo=lambda s: None)
-    m = Micro.of(cal.base)
+    m = replace(Micro.of(cal.base), stiffness_ratio=2.5)
     first = cal.ucs("stiffness", m, strong=True)
-    again = cal.ucs("verify", replace(m, tensile_strength=m.tensile_strength * 0.9), strong=True)
+    again = cal.ucs("verify", replace(m, tensile_strength=m.tensile_strength * 1.1), strong=True)
     assert len(runs) == 1 and cal.tests == 10 and cal.reused == 10
     assert again["young_fit_Pa"] == first["young_fit_Pa"] and len(cal.rows) == 1
-    cal.ucs("stiffness", replace(m, stiffness_ratio=2.0), strong=True)  # other stiffnesses: a new test
+    cal.ucs("verify", replace(m, tensile_strength=m.tensile_strength * 0.9), strong=True)  # weaker: may break
     assert len(runs) == 2
-    soft = replace(m, stiffness_ratio=4.0)  # here bonds broke: the strengths acted
-    cal.ucs("stiffness", soft, strong=True)
-    cal.ucs("verify", replace(soft, tensile_strength=m.tensile_strength * 0.9), strong=True)
-    assert len(runs) == 4
+    for other in (replace(m, stiffness_ratio=2.0), replace(m, friction=m.friction * 0.5),
+                  replace(m, bonded_fraction=m.bonded_fraction * 0.9)):
+        cal.ucs("stiffness", other, strong=True)
+    assert len(runs) == 5
+    cracked = replace(m, stiffness_ratio=4.0)  # here elements cracked: the strengths acted
+    cal.ucs("stiffness", cracked, strong=True)
+    cal.ucs("verify", replace(cracked, tensile_strength=m.tensile_strength * 1.1), strong=True)
+    assert len(runs) == 7
+
+
+def test_a_tensile_step_that_starts_on_its_target_leaves_sigma_c_to_the_last_bit(tmp_path):
+    # strong-fj's sigma_c of 2026-12-24 (exp(log(x)) != x): the step's first trial is its start point,
+    # the test already run there, so the micro-parameters (and the material file) stay as they were
+    x = 31227607.999875546
+
+    cal = _analytic_calibration(tmp_path, lambda m: 10 * m.tensile_strength / 2, "bonded_fraction")
+    cal.micro.tensile_strength = x
+    cal.base.targets.tensile = x / 2  # the analytic tension test gives sigma_c / 2: on target
+    cal.step_tensile()
+    assert cal.micro.tensile_strength == x
