@@ -126,7 +126,8 @@ def resolving_floor() -> dict[str, str]:
 def floor_of(rows: list[dict], name: str, held: dict, digest: str, seeds: range = range(1, 11)) -> dict:
     """{case: (specimens, property)}: for each kind of re-test, the specimens its mean needs for the
     95 % interval of every property held to its target to be within the tolerance, and the property
-    that needs the most; from the population rows of that rock file (sha256 `digest`) on `seeds`."""
+    that needs the most; from the population rows of that rock file (sha256 `digest`) on `seeds`;
+    none where a target held to lacks three rows."""
     import statistics
 
     from benchmarks.materials_population import PROPERTIES, TOLERANCE, specimens_for
@@ -138,7 +139,7 @@ def floor_of(rows: list[dict], name: str, held: dict, digest: str, seeds: range 
         v = [r["metrics"][metric] for r in rows if r["rock"] == name and r["case"] == case and r["scale"] == 1
              and r["seed"] in seeds and r["material_sha256"] == digest and metric in r["metrics"]]
         if len(v) < 3:
-            continue
+            return {}  # a target without the rows to measure its scatter: no floor, rather than a low one
         n = specimens_for(statistics.stdev(v), statistics.fmean(v), TOLERANCE)
         if n > need.get(case, (0, ""))[0]:
             need[case] = (n, prop)

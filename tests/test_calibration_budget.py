@@ -32,3 +32,9 @@ def test_each_case_needs_the_specimens_of_its_noisiest_target_and_measured_ones_
 def test_rows_of_another_version_of_the_rock_file_are_not_used():
     rows = _rows("ucs", {"ucs_Pa": [40.0, 50.0, 60.0]}, digest="old")
     assert floor_of(rows, "r", HELD, "new") == {}
+
+
+def test_a_target_without_three_rows_gives_no_floor_rather_than_a_low_one():
+    rows = _rows("ucs", {"ucs_Pa": [40.0, 50.0, 60.0], "young_fit_Pa": [39.0, 40.0, 41.0]})
+    held = HELD | {"tensile": ("tension", "t", "target")}  # T held to its target, never measured
+    assert floor_of(rows, "r", held, "a") == {}
