@@ -651,10 +651,17 @@ class Calibration:
             strong = self.ucs("verify", self.micro, strong=True)
             got.update({"young_full_test": got["young"], "poisson_full_test": got["poisson"],
                         "young": strong["young_fit_Pa"], "poisson": strong["poisson_fit"]})
+        source = {"ucs": (m, "ucs_Pa"), "young": (strong if "young_full_test" in got else m, "young_fit_Pa"),
+                  "poisson": (strong if "poisson_full_test" in got else m, "poisson_fit")}
         if "tensile" in self.targets and "tensile" in self.plan.steps:
-            got["tensile"] = self.tension("verify", self.micro)["tensile_strength_Pa"]
+            t = self.tension("verify", self.micro)
+            got["tensile"], source["tensile"] = t["tensile_strength_Pa"], (t, "tensile_strength_Pa")
         if "friction_angle" in self.targets and "friction" in self.plan.steps:
-            got["friction_angle"] = self.ccs("verify", self.micro)["friction_angle_deg"]
+            c = self.ccs("verify", self.micro)
+            got["friction_angle"], source["friction_angle"] = c["friction_angle_deg"], (c, "friction_angle_deg")
+        # a mean of N specimens is a draw too: its 95 % interval, from the specimens' own scatter
+        got.update({f"{k}_ci95": metrics[f"{key}_ci95"] for k, (metrics, key) in source.items()
+                    if f"{key}_ci95" in metrics})
         self.reached = got
         self.verified = (_with(self.micro), dict(got))
         self.retests.append(self.verified)
@@ -722,7 +729,9 @@ class Calibration:
             if key not in self.targets:
                 continue
             got = reached.get(key)
+            ci = reached.get(f"{key}_ci95")
             rows.append({"property": key, "target": self.targets[key], "reached": got,
+                         "ci95": ci, "target_in_ci": None if ci is None else bool(abs(got - self.targets[key]) <= ci),
                          "error": None if got is None else self.error(key, got),
                          "within": bool(self.within(key, got)), "searched": key in self._searched()})
         if "tensile" in reached and reached.get("ucs"):
@@ -757,9 +766,12 @@ class BudgetSpent(Exception):
 
 def average_metrics(per_specimen: list[dict]) -> dict:
     """The specimens' mean of every numeric metric they all report (element by element for
-    lists of one length, as a confined test's peaks), and `<key>_sd`, the sample standard
-    deviation, for each scalar; one specimen's metrics are returned as they are."""
+    lists of one length, as a confined test's peaks), `<key>_sd`, the sample standard
+    deviation, and `<key>_ci95`, the mean's Student-t 95 % half-width (analysis.steady.student_ci),
+    for each scalar; one specimen's metrics are returned as they are."""
     import statistics
+
+    from .analysis.steady import student_ci
 
     if len(per_specimen) == 1:
         return dict(per_specimen[0])
@@ -769,6 +781,7 @@ def average_metrics(per_specimen: list[dict]) -> dict:
         if all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values):
             out[key] = statistics.fmean(values)
             out[f"{key}_sd"] = statistics.stdev(values)
+            out[f"{key}_ci95"] = student_ci(values).half_width
         elif all(isinstance(v, list) and len(v) == len(values[0]) and all(isinstance(x, (int, float)) for x in v)
                  for v in values):
             out[key] = [statistics.fmean(col) for col in zip(*values)]
@@ -805,7 +818,8 @@ def summary_markdown(out: dict) -> str:
     """The table the tool prints and saves: target, reached, error, runs, wall time."""
     lines = [f"Calibration of `{out['material']}`: {out['tests']} simulated tests "
              f"({out['tests_reused']} reused), {out['wall_time_s']:.0f} s; stopped: {out['stop']}.{_averaged(out)}", "",
-             "| property | target | reached | error | within |", "|---|---|---|---|---|"]
+             "| property | target | reached | error | within | 95 % CI of the mean | target in the CI |",
+             "|---|---|---|---|---|---|---|"]
     for r in out["table"]:
         s, unit = UNITS[r["property"]]
         got = "-" if r["reached"] is None else f"{r['reached'] * s:.4g}"
@@ -816,7 +830,9 @@ def summary_markdown(out: dict) -> str:
         else:
             err = f"{100 * r['error']:+.1f} %"
         within = "yes" if r["within"] else ("no" if r.get("searched", True) else "no (step not run)")
-        lines.append(f"| {r['property']} ({unit}) | {r['target'] * s:.4g} | {got} | {err} | {within} |")
+        ci = "-" if r.get("ci95") is None else f"± {r['ci95'] * s:.3g}"
+        inside = "-" if r.get("target_in_ci") is None else ("yes" if r["target_in_ci"] else "no")
+        lines.append(f"| {r['property']} ({unit}) | {r['target'] * s:.4g} | {got} | {err} | {within} | {ci} | {inside} |")
     full = out.get("full_test") or {}
     if full:
         lines.append(f"\nE and nu above are strong-bond values (flat joint, seed 6.2 steps 1-2); the full UCS "
@@ -852,7 +868,8 @@ def write_material(material: Material, path: Path, result: dict) -> Path:
         if r["reached"] is None:
             head.append(f"# {r['property']}: target {r['target'] * s:.4g} {unit}, not tested by this calibration (its step not run)")
         else:
-            head.append(f"# {r['property']}: target {r['target'] * s:.4g} {unit}, reached {r['reached'] * s:.4g} {unit}")
+            ci = "" if r.get("ci95") is None else f" +- {r['ci95'] * s:.3g} (95 % CI of the specimens' mean)"
+            head.append(f"# {r['property']}: target {r['target'] * s:.4g} {unit}, reached {r['reached'] * s:.4g} {unit}{ci}")
     full = result.get("full_test") or {}
     if full:
         head.append(f"# (E and nu with strong bonds, seed 6.2 steps 1-2; the full UCS test's average moduli: "

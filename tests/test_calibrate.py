@@ -205,12 +205,15 @@ def test_the_time_budget_stops_the_test_running_when_it_is_spent(tmp_path, cache
 
 
 def test_an_averaged_test_is_the_specimens_mean_with_their_sd():
-    """By hand: the mean of 10 and 14 is 12, their sample sd 2 sqrt 2; lists of one length are
+    """By hand: the mean of 10 and 14 is 12, their sample sd 2 sqrt 2, the mean's interval t sd /
+    sqrt 2; lists of one length are
     averaged element by element (a confined test's peaks); a metric one specimen lacks, a flag or
     a non-finite value is not averaged."""
     got = average_metrics([{"ucs_Pa": 10.0, "peaks": [1.0, 3.0], "steady": True, "only_one": 1.0, "e": math.nan},
                            {"ucs_Pa": 14.0, "peaks": [3.0, 5.0], "steady": True, "e": 1.0}])
-    assert got == {"ucs_Pa": 12.0, "ucs_Pa_sd": pytest.approx(2 * math.sqrt(2), rel=1e-12), "peaks": [2.0, 4.0]}
+    # the mean's 95 % half-width: t(0.975, 1) = 12.7062 x 2 sqrt 2 / sqrt 2 = 25.412 (t table to 6 digits)
+    assert got == {"ucs_Pa": 12.0, "ucs_Pa_sd": pytest.approx(2 * math.sqrt(2), rel=1e-12),
+                   "ucs_Pa_ci95": pytest.approx(2 * 12.7062, rel=1e-5), "peaks": [2.0, 4.0]}
     one = {"ucs_Pa": 10.0, "steady": True}
     assert average_metrics([one]) == one
 
@@ -386,3 +389,29 @@ def test_a_tensile_step_that_starts_on_its_target_leaves_sigma_c_to_the_last_bit
     cal.base.targets.tensile = x / 2  # the analytic tension test gives sigma_c / 2: on target
     cal.step_tensile()
     assert cal.micro.tensile_strength == x
+
+
+def test_a_re_test_reports_each_mean_with_its_interval_and_whether_the_target_is_inside(tmp_path):
+    """Ten specimens' mean is a draw too: the summary, its table and the file's header carry each
+    reached value's 95 % half-width from the specimens' own scatter (average_metrics)."""
+    from dempipe.calibrate import Calibration, write_material
+
+    t = load_material("medium").targets
+
+    class Averaged(Calibration):
+        def ucs(self, step, micro, strong=False):
+            return {"ucs_Pa": t.ucs * 1.04, "ucs_Pa_ci95": t.ucs * 0.10, "young_fit_Pa": t.young * 0.9,
+                    "young_fit_Pa_ci95": t.young * 0.05, "poisson_fit": t.poisson, "poisson_fit_ci95": 0.03,
+                    "young_half_peak_Pa": t.young, "poisson_half_peak": t.poisson}
+
+    cal = Averaged(load_material("medium"), CalibrationPlan(seeds=10, jobs=2, steps=("stiffness", "ucs")), tmp_path,
+                   RunOptions(runs_dir=tmp_path), echo=lambda s: None)
+    cal.verify()
+    out = cal.summary("rounds done")
+    rows = {r["property"]: r for r in out["table"]}
+    assert rows["ucs"]["ci95"] == pytest.approx(t.ucs * 0.10) and rows["ucs"]["target_in_ci"] is True
+    assert rows["young"]["target_in_ci"] is False  # -10 % against +-5 %
+    assert rows["tensile"]["ci95"] is None  # not re-tested: no interval
+    assert f"| ucs (MPa) | 48.9 | 50.86 | +4.0 % | yes | ± {t.ucs * 0.1 / 1e6:.3g} | yes |" in summary_markdown(out)
+    path = write_material(cal.calibrated_material(out), tmp_path / "m.toml", out)
+    assert "reached 35.23 GPa +- 1.96 (95 % CI of the specimens' mean)" in path.read_text()
