@@ -3,7 +3,7 @@ import statistics
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.append(str(Path(__file__).resolve().parents[1]))  # after the installed dempipe (--import-mode=append)
 
 from benchmarks.calibration_budget import floor_of  # noqa: E402
 from benchmarks.materials_population import specimens_for  # noqa: E402
