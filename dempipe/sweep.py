@@ -699,6 +699,11 @@ def run_sweep(ref: str, options: RunOptions = RunOptions(), executor: str = "loc
         ex.close()
         raise
     (study_dir / "study.toml").write_text(sweep.source.read_text())  # the file as it was, beside its results
+    if not options.force:
+        adopted = adopt_finished_runs(study_dir, runs_dir, [t.resolved for t in sweep.tasks])
+        if adopted:
+            echo(f"{len(adopted)} finished run(s) copied from other study folders under {runs_dir} (the same "
+                 f"run folder name is the same run)")
     child = replace(options, runs_dir=study_dir, progress=False)
     rows: dict = {}
     progress = Progress(sweep, "running" if isinstance(ex, LocalExecutor) else "submitted", echo, tty)
@@ -749,6 +754,44 @@ def run_sweep(ref: str, options: RunOptions = RunOptions(), executor: str = "loc
         if s.get("error"):
             messages.append(f"surface {s['name']}: not fitted: {s['error']}")
     return SweepResult(study_dir, table, surfaces, messages)
+
+
+def adopt_finished_runs(study_dir: Path, runs_dir: Path, resolved: list) -> list[str]:
+    """Copy into `study_dir` each run it lacks that another study folder under `runs_dir` holds
+    finished: done, or failed with every deck run to its end (a verdict the analysis gives again).
+    A run folder is named by its content, so the same name is the same run: babatunde-rocks shares
+    maurer-fj-study's low-power cuts, and a study whose other runs changed (a recalibrated rock)
+    keeps those that did not. Copies, not links (a reanalysis rewrites a folder's files in place),
+    each under the source's lock and moved in whole; the names adopted are returned."""
+    import shutil
+
+    from . import locks
+
+    others = [p for p in sorted(runs_dir.iterdir()) if p.is_dir() and p != study_dir and is_sweep_folder(p)]
+    adopted = []
+    for res in {r.name: r for r in resolved}.values():
+        target = study_dir / res.name
+        if target.exists():
+            continue
+        for other in others:
+            source = other / res.name
+            if not source.is_dir():
+                continue
+            tmp = study_dir / f".adopting-{res.name}"
+            with locks.holding(source, f"the run folder {source}"):
+                state = runs.read_status(source)["state"]
+                if not (state == "done" or (state == "failed" and runs._decks_ended(source, res))):
+                    continue
+                shutil.rmtree(tmp, ignore_errors=True)
+                shutil.copytree(source, tmp, symlinks=True)
+            with locks.holding(target, f"the run folder {target}"):
+                if target.exists():  # another command made it meanwhile: it stands
+                    shutil.rmtree(tmp)
+                else:
+                    os.replace(tmp, target)
+                    adopted.append(res.name)
+            break
+    return adopted
 
 
 # ---- tables (pure: rows in, DataFrames out) ---------------------------------------------------

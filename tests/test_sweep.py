@@ -7,6 +7,7 @@ each here), four points of two 2-level factors that change the specimen's deck."
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import time
@@ -186,6 +187,41 @@ def test_a_sweep_writes_its_table_surfaces_figures_and_report(reference):
     again = sweep.run_sweep(str(path), RunOptions(runs_dir=folder.parent, cache_dir=folder.parent.parent / "cache"))
     assert again.path == folder and sum("reusing" in m for m in again.messages) == 4
     same_table(pd.read_csv(folder / "sweep.csv"), table)
+
+
+@pytest.mark.engine
+def test_a_study_adopts_the_finished_runs_another_study_folder_holds(tmp_path, reference):
+    """A run folder is named by its content: a study sharing runs with another study folder under
+    the same --runs-dir copies them in and reuses them (babatunde-rocks and maurer-fj-study share
+    their low-power cuts); a run another folder holds unfinished is not taken."""
+    path, ref = reference
+    runs_dir = ref.path.parent
+    text = TINY.replace("levels = [0.005, 0.01]", "levels = [0.005]").split("[[surfaces]]")[0]
+    lines = []
+    res = sweep.run_sweep(str(study_file(tmp_path, text, "other")), RunOptions(runs_dir=runs_dir,
+                          cache_dir=runs_dir.parent / "cache"), echo=lambda t, nl=True: lines.append(t))
+    assert res.path != ref.path and res.path.parent == runs_dir
+    assert any("2 finished run(s) copied from other study folders" in t for t in lines), lines
+    assert sum("reusing" in m for m in res.messages) == 2  # nothing ran
+    mine, theirs = pd.read_csv(res.path / "sweep.csv"), pd.read_csv(ref.path / "sweep.csv").set_index("run")
+    assert list(mine["porosity_2d"]) == list(theirs.loc[mine["run"], "porosity_2d"])
+    # elsewhere, a sibling holding the run unfinished (interrupted: its decks did not end) gives nothing;
+    # one holding it done gives it
+    name, fresh = mine["run"][0], tmp_path / "fresh"
+    task = [t.resolved for t in sweep.load(str(study_file(tmp_path, text, "third"))).tasks if t.resolved.name == name]
+    for sibling, copy_done in (("sweep-stopped-0", False), ("sweep-finished-0", True)):
+        (fresh / sibling).mkdir(parents=True)
+        (fresh / sibling / "study.json").write_text(json.dumps({"study": "sweep"}))
+        if copy_done:
+            shutil.copytree(ref.path / name, fresh / sibling / name, symlinks=True)
+        else:
+            (fresh / sibling / name).mkdir()
+            (fresh / sibling / name / "status.json").write_text(json.dumps({"state": "failed", "reason": "interrupted"}))
+        (fresh / "mine").mkdir(exist_ok=True)
+        got = sweep.adopt_finished_runs(fresh / "mine", fresh, task)
+        assert got == ([name] if copy_done else []), sibling
+    assert read_status(fresh / "mine" / name)["state"] == "done"
+    assert not list((fresh / "mine").glob(".adopting-*"))  # moved in whole
 
 
 @pytest.mark.engine
