@@ -762,8 +762,11 @@ def adopt_finished_runs(study_dir: Path, runs_dir: Path, resolved: list) -> list
     A run folder is named by its content, so the same name is the same run: babatunde-rocks shares
     maurer-fj-study's low-power cuts, and a study whose other runs changed (a recalibrated rock)
     keeps those that did not. Copies, not links (a reanalysis rewrites a folder's files in place),
-    each under the source's lock and moved in whole; the names adopted are returned."""
+    each under the source's lock (a source another command holds is skipped, not waited for) and
+    moved in whole; the names adopted are returned."""
     import shutil
+
+    from filelock import FileLock, Timeout
 
     from . import locks
 
@@ -778,12 +781,19 @@ def adopt_finished_runs(study_dir: Path, runs_dir: Path, resolved: list) -> list
             if not source.is_dir():
                 continue
             tmp = study_dir / f".adopting-{res.name}"
-            with locks.holding(source, f"the run folder {source}"):
+            lock = FileLock(locks.lock_path(source), is_singleton=True)
+            try:
+                lock.acquire(timeout=0)
+            except Timeout:
+                continue  # another command is running it now: not finished, and not to wait for
+            try:
                 state = runs.read_status(source)["state"]
                 if not (state == "done" or (state == "failed" and runs._decks_ended(source, res))):
                     continue
                 shutil.rmtree(tmp, ignore_errors=True)
                 shutil.copytree(source, tmp, symlinks=True)
+            finally:
+                lock.release()
             with locks.holding(target, f"the run folder {target}"):
                 if target.exists():  # another command made it meanwhile: it stands
                     shutil.rmtree(tmp)

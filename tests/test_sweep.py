@@ -218,6 +218,14 @@ def test_a_study_adopts_the_finished_runs_another_study_folder_holds(tmp_path, r
             (fresh / sibling / name).mkdir()
             (fresh / sibling / name / "status.json").write_text(json.dumps({"state": "failed", "reason": "interrupted"}))
         (fresh / "mine").mkdir(exist_ok=True)
+        if copy_done:  # while another command holds the run (running it again: --force) it is not taken
+            from filelock import FileLock
+
+            from dempipe.locks import lock_path
+
+            held = FileLock(lock_path(fresh / sibling / name), is_singleton=False)
+            with held:
+                assert sweep.adopt_finished_runs(fresh / "mine", fresh, task) == []
         got = sweep.adopt_finished_runs(fresh / "mine", fresh, task)
         assert got == ([name] if copy_done else []), sibling
     assert read_status(fresh / "mine" / name)["state"] == "done"
