@@ -50,3 +50,19 @@ def holding(target: Path, what: str, announce: bool = False,
         yield
     finally:
         lock.release()
+
+
+@contextmanager
+def holding_if_free(target: Path) -> Iterator[bool]:
+    """Own `target` for the block if no one else does (True), without waiting (False): for a
+    reader that would rather skip a folder another command is writing than wait for it."""
+    lock = FileLock(lock_path(Path(target)), is_singleton=True)
+    try:
+        lock.acquire(timeout=0)
+    except Timeout:
+        yield False
+        return
+    try:
+        yield True
+    finally:
+        lock.release()

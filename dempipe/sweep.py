@@ -766,8 +766,6 @@ def adopt_finished_runs(study_dir: Path, runs_dir: Path, resolved: list) -> list
     moved in whole; the names adopted are returned."""
     import shutil
 
-    from filelock import FileLock, Timeout
-
     from . import locks
 
     others = [p for p in sorted(runs_dir.iterdir()) if p.is_dir() and p != study_dir and is_sweep_folder(p)]
@@ -781,19 +779,14 @@ def adopt_finished_runs(study_dir: Path, runs_dir: Path, resolved: list) -> list
             if not source.is_dir():
                 continue
             tmp = study_dir / f".adopting-{res.name}"
-            lock = FileLock(locks.lock_path(source), is_singleton=True)
-            try:
-                lock.acquire(timeout=0)
-            except Timeout:
-                continue  # another command is running it now: not finished, and not to wait for
-            try:
+            with locks.holding_if_free(source) as free:
+                if not free:
+                    continue  # another command is running it now: not finished, and not to wait for
                 state = runs.read_status(source)["state"]
                 if not (state == "done" or (state == "failed" and runs._decks_ended(source, res))):
                     continue
                 shutil.rmtree(tmp, ignore_errors=True)
                 shutil.copytree(source, tmp, symlinks=True)
-            finally:
-                lock.release()
             with locks.holding(target, f"the run folder {target}"):
                 if target.exists():  # another command made it meanwhile: it stands
                     shutil.rmtree(tmp)
