@@ -25,6 +25,7 @@ import tomllib
 import pandas as pd
 
 from dempipe.analysis.regression import EQ_4_2, fit_response_surface
+from dempipe.study import rocks_line
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import seed_studies  # noqa: E402  (benchmarks/seed_studies.py: whole_cut, ENTRY)
@@ -130,7 +131,7 @@ def render(folder: pathlib.Path, table_4_1: pathlib.Path) -> str:
              f"{os.cpu_count()} cores), from the sweep of `{study.get('scenario')}` with set = {study.get('set', [])}, "
              f"{replicates} replicate(s) a point: {len(ours)} of {len(runs)} cuts finished, on "
              f"{ours['point'].nunique()} of {n_points} points; wall time of every cut summed "
-             f"{runs['wall_time_s'].sum() / 3600:.2f} h.", ""]
+             f"{runs['wall_time_s'].sum() / 3600:.2f} h. {rocks_line(folder / r for r in runs['run'])}".rstrip(), ""]
     failed = runs[runs["state"] != "done"].assign(kind=lambda d: d["reason"].map(failure_kind))
     if len(failed):
         kinds = [k for k, _ in FAILURES] + ["other"]

@@ -76,6 +76,7 @@ def render(demo: pathlib.Path, ref: pathlib.Path) -> str:
     table = pd.read_csv(ref / "replicates.csv")
     scen = json.loads((ref / "study.json").read_text())
     from dempipe.runs import resolve
+    from dempipe.study import rocks_line
 
     d_min = resolve(scen["scenario"], scen.get("set", [])).scenario.rock.min_diameter
     grade = ["| reference replicate (rock.seed) | state | DOC / minimum diameter | steady window (mm) |", "|---|---|---|---|"]
@@ -91,7 +92,8 @@ def render(demo: pathlib.Path, ref: pathlib.Path) -> str:
             f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
             f"{os.cpu_count()} cores, 1 rank a replicate, 2 at a time): `cutting-demo` ({d['replicates_done']} of "
             f"{d['replicates']} replicates done) against `cutting-reference` ({r['replicates_done']} of "
-            f"{r['replicates']}), each pooled over the replicates that finished (Student t, 95 %).\n")
+            f"{r['replicates']}), each pooled over the replicates that finished (Student t, 95 %). "
+            f"{rocks_line([demo, ref])}".rstrip() + "\n")
     return (head + "\n" + "\n".join(rows) + "\n" + failed(d, "demo") + failed(r, "reference") + "\n\n"
             + "The reference's grade (issue 14: DOC >= 10 minimum diameters, >= 50 mm of steady cut):\n\n"
             + "\n".join(grade) + "\n")

@@ -31,6 +31,8 @@ import pathlib
 import platform
 import sys
 
+from dempipe.study import rocks_line
+
 CORES = {"one core": 1, "a 32-core node": 32, "4 nodes of 32 cores (Parsl)": 128}
 REPLICATES = (1, 3)
 WINDOW_MM = 60.0  # a window of 5 tiles of 12 mm: the front layer, the chip's reach and the cutter's
@@ -85,7 +87,8 @@ def main(folders: list[pathlib.Path]) -> str:
     points, disks = ch4_points()
     lines = [f"Written by `python benchmarks/seed_grade_projection.py {' '.join(str(f) for f in folders)}` on "
              f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
-             f"{os.cpu_count()} cores). The model and its assumptions: the script's docstring.", "",
+             f"{os.cpu_count()} cores). The model and its assumptions: the script's docstring. "
+             f"{rocks_line(folders)}".rstrip(), "",
              "Measured rate (1 rank each):", "", "| run | steps | disks (mean) | LAMMPS wall (s) | atom-steps/s |",
              "|---|---|---|---|---|", *rate_rows, f"| mean | | | | {rate:.3g} |", "",
              f"`cutting-ch4` as rendered: {disks:,} disks; per cutter speed (the design's 27 points: 9 each):", "",

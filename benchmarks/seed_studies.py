@@ -35,6 +35,7 @@ from scipy import stats
 from dempipe.analysis.regression import fit_response_surface
 from dempipe.analysis.steady import welch_difference
 from dempipe.io.fix_print import read_fix_print
+from dempipe.study import rocks_line
 
 PSI = 6894.757  # Pa
 
@@ -51,7 +52,8 @@ def header(study: str, folder: pathlib.Path, extra: str = "") -> list[str]:
             f"({platform.node() or 'vm'}, {os.cpu_count()} cores), from `dempipe study sweep {ran}`{subset} "
             f"(scenario `{spec.get('scenario')}`, set = {spec.get('set', [])}, {spec.get('replicates', 1)} "
             f"replicates a point): {done} of {len(runs)} runs found a steady window; a run took "
-            f"{runs['wall_time_s'].mean():.0f} s on average ({runs['wall_time_s'].sum() / 3600:.2f} h of runs in all).", ""]
+            f"{runs['wall_time_s'].mean():.0f} s on average ({runs['wall_time_s'].sum() / 3600:.2f} h of runs in all). "
+            f"{rocks_line(folder / r for r in runs['run'])}".rstrip(), ""]
 
 
 def level(values) -> tuple[float, float, int]:

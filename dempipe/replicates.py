@@ -32,7 +32,7 @@ from pathlib import Path
 from . import engine, runs
 from .errors import InputError, Interrupted, SimulationError
 from .scenes import RunOptions
-from .study import open_study
+from .study import open_study, rocks_line
 
 # a cap that no study of one scenario here needs (the issue's measurement grade is ~5-10): more
 # is a sweep's job (issue 17), and a typo such as 1000 would queue days of runs
@@ -158,7 +158,7 @@ def write_tables(folder: Path, rows: list, summary: dict) -> None:
 
     pd.DataFrame(rows).to_csv(folder / "replicates.csv", index=False)
     (folder / SUMMARY).write_text(json.dumps(_finite(summary), indent=2, sort_keys=True))
-    (folder / "summary.md").write_text(markdown(summary))
+    (folder / "summary.md").write_text(markdown(summary, rocks_line([folder])))
 
 
 def _finite(obj):
@@ -172,9 +172,11 @@ def _finite(obj):
     return obj
 
 
-def markdown(summary: dict) -> str:
+def markdown(summary: dict, rocks: str = "") -> str:
+    """The pooled table; `rocks`, the line naming the rocks the replicates ran on (study.rocks_line)."""
     lines = [f"Pooled over {summary['replicates_done']} of {summary['replicates']} replicates "
-             f"(Student t, 95 %); written {summary.get('written', '')}:", "", "| metric | mean | ± 95 % | replicates |", "|---|---|---|---|"]
+             f"(Student t, 95 %); written {summary.get('written', '')}:", ""] + ([rocks, ""] if rocks else []) + [
+        "| metric | mean | ± 95 % | replicates |", "|---|---|---|---|"]
     for name, m in summary["metrics"].items():
         half = m["ci95"]
         lines.append(f"| {name} | {m['mean']:.5g} | "

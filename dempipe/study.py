@@ -173,7 +173,8 @@ def convergence(ref: str, vary: str, overrides=(), options: RunOptions = RunOpti
     if metric not in metric_names:
         raise InputError(f"--metric {metric!r}: not a metric of this study; allowed: {', '.join(metric_names)}")
     table.to_csv(study_dir / "convergence.csv", index=False)
-    (study_dir / "convergence.md").write_text(markdown(table, field, metric_names, reference, replicates))
+    (study_dir / "convergence.md").write_text(
+        markdown(table, field, metric_names, reference, replicates, [study_dir / r for r in table["run"]]))
     figure(table, field, metric, reference, study_dir / "convergence.png")
     runs.write_status(study_dir, "done", wall_time_s=time.time() - t_study, reference=table.at[reference, "run"],
                       failed=int((table["state"] != "done").sum()))
@@ -215,12 +216,13 @@ def _fmt(v) -> str:
     return str(v)
 
 
-def markdown(table: pd.DataFrame, field: str, metrics: list[str], reference: int, replicates: int = 1) -> str:
+def markdown(table: pd.DataFrame, field: str, metrics: list[str], reference: int, replicates: int = 1,
+             run_dirs=()) -> str:
     """The study as Markdown: what each run cost, then each metric per value with its error."""
     each = (f"Each value is {replicates} replicates (rock.seed base..base+{replicates - 1}): a metric is their pooled "
             f"mean ± the between-replicate 95 % interval (Student t; the table's first part: one run's mean cost)"
             if replicates > 1 else "A metric is value ± its 95 % CI (one run: batch means within it)")
-    lines = [provenance(f"study convergence --vary {field}=..."), "",
+    lines = [provenance(f"study convergence --vary {field}=...", run_dirs), "",
              f"Convergence in `{field}`; reference (the most expensive run): {field} = "
              f"{_fmt(table.at[reference, field])}. {each}; a knob's change is "
              f"an error only where it is beyond the combined CIs of the run and the reference.", "",
@@ -316,7 +318,7 @@ def es_study(ref: str, depths: list[float], overrides=(), options: RunOptions = 
     summary = {"fit": None if fit is None else fit.__dict__, "ucs_Pa": ucs,
                "epsilon_over_ucs": None if fit is None or not ucs else fit.epsilon / ucs}
     (study_dir / "es.json").write_text(json.dumps(summary, indent=2))
-    (study_dir / "es.md").write_text(es_markdown(table, fit, ucs))
+    (study_dir / "es.md").write_text(es_markdown(table, fit, ucs, [study_dir / r for r in table["run"]]))
     if fit is not None:
         from . import plots
         plots.es_diagram(done["E_Pa"], done["S_Pa"], study_dir / "es.png", e_ci=done["E_ci95_Pa"],
@@ -332,19 +334,50 @@ def es_study(ref: str, depths: list[float], overrides=(), options: RunOptions = 
     return StudyResult(study_dir, table, 0, "E_Pa", messages)
 
 
-def provenance(what: str) -> str:
+def provenance(what: str, run_dirs=()) -> str:
     """Where a generated table came from: the command, the date and the machine (a number in the
-    docs is written by the command that measured it)."""
+    docs is written by the command that measured it), and the rocks its runs stood on
+    (`rocks_line` of `run_dirs`)."""
     import os
     import platform
     import sys
 
     args = " ".join(sys.argv[1:]) if sys.argv and sys.argv[0].endswith("dempipe") else what
-    return f"Written by `dempipe {args}` on {time.strftime('%Y-%m-%d %H:%M')} ({platform.node()}, {os.cpu_count()} cores)."
+    rocks = rocks_line(run_dirs)
+    return (f"Written by `dempipe {args}` on {time.strftime('%Y-%m-%d %H:%M')} ({platform.node()}, {os.cpu_count()} cores)."
+            + (f" {rocks}" if rocks else ""))
 
 
-def es_markdown(table: pd.DataFrame, fit, ucs) -> str:
-    lines = [provenance("study es-diagram"), "",
+def rocks_line(run_dirs) -> str:
+    """The rocks a generated table stands on, for its header: each rock that the run folders'
+    `material.toml` names, with the digest of the micro-parameters it ran with
+    (`dempipe.components.material.micro_digest`) and in how many runs; a rock with several digests
+    ran on several versions of its file. `dempipe.tools.docs_check` reads the line back and marks the
+    table stale once a built-in rock's digest is no longer the shipped file's. A folder without
+    `material.toml` (a replicates or study folder) stands for the run folders in it."""
+    import tomllib
+    from collections import Counter
+
+    from .components.material import ROCKS_AS_RUN, Material, micro_digest
+
+    seen: dict[str, Counter] = {}
+    folders = []
+    for d in map(Path, run_dirs):
+        folders += [d] if (d / "material.toml").is_file() else sorted(c for c in d.glob("*") if c.is_dir())
+    for d in folders:
+        f = d / "material.toml"
+        if f.is_file():
+            m = Material.model_validate(tomllib.loads(f.read_text()))
+            seen.setdefault(m.name, Counter())[micro_digest(m)] += 1
+    if not seen:
+        return ""
+    parts = [f"`{name}` " + ", ".join(f"`{dig}` in {n} run{'s' if n > 1 else ''}" for dig, n in sorted(c.items()))
+             for name, c in sorted(seen.items())]
+    return f"{ROCKS_AS_RUN} {'; '.join(parts)}."
+
+
+def es_markdown(table: pd.DataFrame, fit, ucs, run_dirs=()) -> str:
+    lines = [provenance("study es-diagram", run_dirs), "",
              "E-S diagram (Detournay & Defourny 1992): depth-mode cuts, each window's mean force "
              "over the depth of cut, ± 95 % CI (batch means).", "",
              "| depth of cut (mm) | state | E (MPa) | S (MPa) | MSE_x (MPa) | window (mm) |", "|---|---|---|---|---|---|"]

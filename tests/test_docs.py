@@ -131,3 +131,20 @@ def test_the_command_line_prints_page_line_and_item(repo, capsys):
     assert docs_check.main([str(repo)]) == 1
     out = capsys.readouterr().out
     assert "docs/a.md:3: `--nope` (not an option of `dempipe run`)" in out
+
+
+def test_a_table_on_a_rock_file_of_before_is_caught(repo):
+    # check (e): a generated file names each rock it ran on with its micro-parameter digest; a
+    # built-in rock whose shipped file now has other micro-parameters makes the file stale
+    from dempipe.components.material import ROCKS_AS_RUN, load_material, micro_digest
+
+    now = micro_digest(load_material("medium"))
+    (repo / "benchmarks" / "made.md").write_text(
+        f"Written by `dempipe run cutting-demo` on 2026-12-24 (vm, 2 cores). {ROCKS_AS_RUN} `medium` `{now}` in 3 "
+        f"runs, `0123456789ab` in 2 runs; `my-rock` `ba9876543210` in 1 run.\n")
+    found = [str(p) for p in docs_check.Checker(repo).check_rocks()]
+    # only the shipped rock's old digest: a rock not shipped (a user's file) cannot be checked
+    assert len(found) == 1 and found[0].startswith("benchmarks/made.md:1: `medium` `0123456789ab` (stale: 2 of its runs")
+    assert f"now {now}" in found[0]
+    (repo / "benchmarks" / "made.md").write_text(f"Written ... {ROCKS_AS_RUN} `medium` `{now}` in 3 runs.\n")
+    assert docs_check.Checker(repo).check_rocks() == []

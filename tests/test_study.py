@@ -166,3 +166,27 @@ def test_es_diagram_needs_four_different_positive_depths(tmp_path, depths):
     res = dempipe("study", "es-diagram", "cutting-demo", "--depths", depths, "--runs-dir", str(tmp_path / "runs"))
     assert res.returncode == 2 and "--depths" in res.stderr and "Traceback" not in res.stderr
     assert not (tmp_path / "runs").exists()
+
+
+def test_a_generated_header_names_each_rock_and_its_micro_parameters(tmp_path):
+    # the digest follows what reaches a deck (a bond strength), not the file's words (summary,
+    # targets); rocks_line counts run folders per rock and digest, a replicates folder by its runs
+    from dempipe.components.material import ROCKS_AS_RUN, load_material, micro_digest
+    from dempipe.runs import toml_text
+    from dempipe.study import rocks_line
+
+    medium = load_material("medium")
+    worded = medium.model_copy(deep=True)
+    worded.summary, worded.targets.ucs = "another summary", 1.0e6
+    stronger = medium.model_copy(deep=True)
+    stronger.bond.tensile_strength *= 1.01
+    assert micro_digest(worded) == micro_digest(medium) != micro_digest(stronger)
+    for folder, m in [("a", medium), ("reps/r1", medium), ("reps/r2", stronger), ("b", load_material("weak"))]:
+        (tmp_path / folder).mkdir(parents=True)
+        (tmp_path / folder / "material.toml").write_text(toml_text(m))
+    line = rocks_line([tmp_path / "a", tmp_path / "reps", tmp_path / "b"])
+    first, second = sorted([micro_digest(medium), micro_digest(stronger)])
+    n = {micro_digest(medium): 2, micro_digest(stronger): 1}
+    assert line == (f"{ROCKS_AS_RUN} `medium` `{first}` in {n[first]} run{'s' * (n[first] > 1)}, `{second}` in "
+                    f"{n[second]} run{'s' * (n[second] > 1)}; `weak` `{micro_digest(load_material('weak'))}` in 1 run.")
+    assert rocks_line([tmp_path / "nothing-here"]) == ""

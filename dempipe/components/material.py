@@ -125,6 +125,26 @@ class Material(Strict):
     targets: Targets
 
 
+# what goes into a deck: the name, summary, calibration flag and targets change no run
+MICRO_FIELDS = ("density", "contact", "bond")
+# how a generated file's header names the rocks its runs stood on (study.rocks_line writes it,
+# dempipe.tools.docs_check reads it)
+ROCKS_AS_RUN = "Rocks as run (each rock's micro-parameter digest):"
+
+
+def micro_digest(material: Material) -> str:
+    """The first 12 hex digits of the sha256 of the material's micro-parameters (`MICRO_FIELDS`, as
+    canonical JSON): equal for two materials exactly when they make the same decks, whatever their
+    comments, summaries or targets. A generated file records it for every rock its runs stood on, so
+    that a rock file's change marks the numbers measured on its old version stale
+    (dempipe.tools.docs_check)."""
+    import hashlib
+    import json
+
+    data = material.model_dump(mode="json", include=set(MICRO_FIELDS))
+    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()[:12]
+
+
 def restitution_from_damping_ratio(zeta: float) -> float:
     """e = exp(-pi zeta / sqrt(1 - zeta^2)), the linear spring-dashpot's restitution."""
     if zeta <= 0:

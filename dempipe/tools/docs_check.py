@@ -25,6 +25,12 @@ prints one line per stale item, ``page:line: what (why)``, and exits 1 when ther
     in templates/, a bare ``NAME.py`` somewhere in the repository. A dotted name under ``dempipe``
     (``dempipe.io.dump.read_dump``) must be a module file and a name it defines at its top level
     (read with ast, not imported).
+(e) A generated file whose header names the rocks its runs stood on (the line
+    ``Rocks as run (each rock's micro-parameter digest): `medium` `d9632322ef54` in 30 runs; ...``,
+    dempipe.study.rocks_line) is stale where a built-in rock (dempipe/materials/NAME.toml) is named
+    with a digest that is not its shipped file's (dempipe.components.material.micro_digest): the
+    rock was recalibrated after those runs, so its numbers must be measured again. A file without
+    the line (written before 2026-12-24) is not checked.
 """
 
 from __future__ import annotations
@@ -56,6 +62,8 @@ CODE_SPAN = re.compile(r"(`+)(.+?)\1")
 NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:[.,]\d+)*(?:e[-+]?\d+)?(?![\w])", re.I)
 GENERATED_REF = re.compile(r"benchmarks/[\w.\-]+\.md|RESULTS\.md")
 FIELD = re.compile(r"^[a-z_][a-z0-9_]*(?:\.[a-z_*][a-z0-9_*]*)+$")
+ROCK_DIGESTS = re.compile(r"`([A-Za-z0-9][\w.-]*)` ((?:`[0-9a-f]{12}` in \d+ runs?(?:, )?)+)")
+DIGEST_RUNS = re.compile(r"`([0-9a-f]{12})` in (\d+) runs?")
 
 
 @dataclass(frozen=True)
@@ -208,6 +216,39 @@ class Checker:
         problems = []
         for page in self.pages():
             problems += self.check_page(page)
+        return problems + self.check_rocks()
+
+    def shipped_digests(self) -> dict[str, str]:
+        """Each built-in rock's micro-parameter digest, from the files under ROOT/dempipe/materials."""
+        import tomllib
+
+        from ..components.material import Material, micro_digest
+
+        out = {}
+        for path in sorted((self.root / "dempipe" / "materials").glob("*.toml")):
+            material = Material.model_validate(tomllib.loads(path.read_text()))
+            out[material.name] = micro_digest(material)
+        return out
+
+    def check_rocks(self) -> list[Problem]:
+        """(e): generated files that stand on a built-in rock's earlier micro-parameters."""
+        from ..components.material import ROCKS_AS_RUN
+
+        shipped, problems = None, []
+        for pattern in GENERATED_GLOBS:
+            for path in sorted(self.root.glob(pattern)):
+                for line in read_lines(path):
+                    if ROCKS_AS_RUN not in line.text:
+                        continue
+                    shipped = self.shipped_digests() if shipped is None else shipped
+                    for rock in ROCK_DIGESTS.finditer(line.text.split(ROCKS_AS_RUN, 1)[1]):
+                        name = rock.group(1)
+                        for digest, n in DIGEST_RUNS.findall(rock.group(2)):
+                            if name in shipped and digest != shipped[name]:
+                                problems.append(Problem(
+                                    str(path.relative_to(self.root)), line.number, f"`{name}` `{digest}`",
+                                    f"stale: {n} of its runs stood on {name}'s micro-parameters {digest}, the "
+                                    f"shipped file's are now {shipped[name]}: run the command of its first line again"))
         return problems
 
     def check_page(self, page: Path) -> list[Problem]:
