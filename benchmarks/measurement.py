@@ -77,7 +77,7 @@ def main(argv: list[str]) -> None:
                 lines.append(f"| {ranks} | {kind} | {wall:.1f} | {m['mse_x_Pa'] * 1e-6:.3g} ± {m['mse_x_Pa_ci95'] * 1e-6:.2g} | "
                              f"{m['mean_doc_m'] * 1e3:.3g} ± {m['mean_doc_m_ci95'] * 1e3:.2g} | {m.get('fy_over_wob', float('nan')):.2f} |")
         from dempipe.study import rocks_line
-        lines += ["", rocks_line([work / "runs"])]
+        lines += ["", rocks_line(sorted((work / "runs").glob("cutting-*")))]
     text = "\n".join(lines) + "\n"
     (Path(__file__).parent / "measurement.md").write_text(text)
     print(text)

@@ -158,7 +158,7 @@ def write_tables(folder: Path, rows: list, summary: dict) -> None:
 
     pd.DataFrame(rows).to_csv(folder / "replicates.csv", index=False)
     (folder / SUMMARY).write_text(json.dumps(_finite(summary), indent=2, sort_keys=True))
-    (folder / "summary.md").write_text(markdown(summary, rocks_line([folder])))
+    (folder / "summary.md").write_text(markdown(summary, rocks_line([folder / r["run"] for r in rows if r.get("run")])))
 
 
 def _finite(obj):

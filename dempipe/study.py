@@ -354,7 +354,9 @@ def rocks_line(run_dirs) -> str:
     (`dempipe.components.material.micro_digest`) and in how many runs; a rock with several digests
     ran on several versions of its file. `dempipe.tools.docs_check` reads the line back and marks the
     table stale once a built-in rock's digest is no longer the shipped file's. A folder without
-    `material.toml` (a replicates or study folder) stands for the run folders in it."""
+    `material.toml` (a replicates or sweep folder) stands for the runs its replicates.csv or
+    runs.csv lists (not the specimens they were cut from)."""
+    import csv
     import tomllib
     from collections import Counter
 
@@ -363,7 +365,12 @@ def rocks_line(run_dirs) -> str:
     seen: dict[str, Counter] = {}
     folders = []
     for d in map(Path, run_dirs):
-        folders += [d] if (d / "material.toml").is_file() else sorted(c for c in d.glob("*") if c.is_dir())
+        listed = [d / name for name in ("replicates.csv", "runs.csv") if (d / name).is_file()]
+        if (d / "material.toml").is_file():
+            folders.append(d)
+        elif listed:
+            with listed[0].open(newline="") as f:
+                folders += [d / row["run"] for row in csv.DictReader(f) if row.get("run")]
     for d in folders:
         f = d / "material.toml"
         if f.is_file():

@@ -181,9 +181,12 @@ def test_a_generated_header_names_each_rock_and_its_micro_parameters(tmp_path):
     stronger = medium.model_copy(deep=True)
     stronger.bond.tensile_strength *= 1.01
     assert micro_digest(worded) == micro_digest(medium) != micro_digest(stronger)
-    for folder, m in [("a", medium), ("reps/r1", medium), ("reps/r2", stronger), ("b", load_material("weak"))]:
+    for folder, m in [("a", medium), ("reps/r1", medium), ("reps/r2", stronger), ("reps/specimen-1", medium),
+                      ("b", load_material("weak"))]:
         (tmp_path / folder).mkdir(parents=True)
         (tmp_path / folder / "material.toml").write_text(toml_text(m))
+    # a replicates folder's runs are those its table lists, not the specimens cut beside them
+    (tmp_path / "reps" / "replicates.csv").write_text("replicate,run,state\n1,r1,done\n2,r2,failed\n")
     line = rocks_line([tmp_path / "a", tmp_path / "reps", tmp_path / "b"])
     first, second = sorted([micro_digest(medium), micro_digest(stronger)])
     n = {micro_digest(medium): 2, micro_digest(stronger): 1}
