@@ -226,12 +226,16 @@ def markdown(table: pd.DataFrame, field: str, metrics: list[str], reference: int
              f"Convergence in `{field}`; reference (the most expensive run): {field} = "
              f"{_fmt(table.at[reference, field])}. {each}; a knob's change is "
              f"an error only where it is beyond the combined CIs of the run and the reference.", "",
-             f"| {field} | state | particles | steps | LAMMPS time (s) | wall time (s) | atom-steps/s | speed-up |",
-             "|---|---|---|---|---|---|---|---|"]
+             f"| {field} | state | particles | steps | LAMMPS time (s) | wall time (s) | atom-steps/s | speed-up |"
+             + (" replicates that finished |" if replicates > 1 else ""),
+             "|---|---|---|---|---|---|---|---|" + ("---|" if replicates > 1 else "")]
     for _, r in table.iterrows():
+        # the number each pooled value stands on: a value's interval is Student t on these
+        done = r.get("replicates_done")
+        n = f" {_fmt(int(done)) if isinstance(done, (int, float)) and math.isfinite(done) else '-'} of {replicates} |"
         lines.append(f"| {_fmt(r[field])} | {r['state']} | {_fmt(r['particles'])} | {_fmt(r['steps'])} | "
                      f"{_fmt(r['lammps_time_s'])} | {_fmt(r['wall_time_s'])} | {_fmt(r['atom_steps_per_s'])} | "
-                     f"{_fmt(r['speedup'])} |")
+                     f"{_fmt(r['speedup'])} |" + (n if replicates > 1 else ""))
     lines += ["", "| metric | " + " | ".join(f"{field} = {_fmt(v)}" for v in table[field]) + " |",
               "|---|" + "---|" * len(table)]
     for name in metrics:

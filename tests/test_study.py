@@ -95,7 +95,10 @@ def test_a_replicated_study_pools_each_value_over_its_seeds(tmp_path, cache_dir)
                   for r in pd.read_csv(level / "replicates.csv")["run"]]
         assert row["ucs_Pa"] == pytest.approx(sum(values) / 2, rel=1e-12)
         assert row["ucs_Pa_ci95"] == pytest.approx(12.7062047 * abs(values[0] - values[1]) / 2, rel=1e-6)
-    assert "Each value is 2 replicates" in (folder / "convergence.md").read_text()
+    text = (folder / "convergence.md").read_text()
+    assert "Each value is 2 replicates" in text
+    # the count each pooled value stands on is in its row
+    assert "replicates that finished |" in text and text.count(" 2 of 2 |") == 2
     assert table["steps"][1] > 1.5 * table["steps"][0]  # the replicates' mean cost, per value
 
 
