@@ -192,7 +192,8 @@ def test_the_time_budget_stops_the_test_running_when_it_is_spent(tmp_path, cache
     deck of the test: the first test's specimen (a fresh one) is where it runs out. At 1 mm disks the
     specimen and its test once ended inside the 2 s (a clean CI, 2026-12-24: the budget then ran out
     between tests, "1 tests run", nothing stopped); at 0.5 mm the specimen has 4x the disks and took
-    several seconds (the medium's UCS test at this size ~16 s: benchmarks/materials-scatter.md)."""
+    several seconds (the medium's UCS test at this size takes several times the 2 s: the wall-time
+    column of benchmarks/materials-scatter.md)."""
     from dempipe.plugin import plugin_path
 
     plugin_path(quiet=True)  # a first use compiles the plugin (~10 s): not the calibration's time
