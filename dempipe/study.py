@@ -361,24 +361,22 @@ def rocks_line(run_dirs) -> str:
     `material.toml` (a replicates or sweep folder) stands for the runs its replicates.csv or
     runs.csv lists (not the specimens they were cut from)."""
     import csv
-    import tomllib
     from collections import Counter
 
-    from .components.material import ROCKS_AS_RUN, Material, micro_digest
+    from .components.material import ROCKS_AS_RUN, load_material, micro_digest
 
-    seen: dict[str, Counter] = {}
     folders = []
     for d in map(Path, run_dirs):
         listed = [d / name for name in ("replicates.csv", "runs.csv") if (d / name).is_file()]
-        if (d / "material.toml").is_file():
+        if (d / "material.toml").is_file() or not listed:
             folders.append(d)
-        elif listed:
+        else:
             with listed[0].open(newline="") as f:
                 folders += [d / row["run"] for row in csv.DictReader(f) if row.get("run")]
-    for d in folders:
-        f = d / "material.toml"
+    seen: dict[str, Counter] = {}
+    for f in (d / "material.toml" for d in folders):
         if f.is_file():
-            m = Material.model_validate(tomllib.loads(f.read_text()))
+            m = load_material(str(f))
             seen.setdefault(m.name, Counter())[micro_digest(m)] += 1
     if not seen:
         return ""

@@ -220,13 +220,11 @@ class Checker:
 
     def shipped_digests(self) -> dict[str, str]:
         """Each built-in rock's micro-parameter digest, from the files under ROOT/dempipe/materials."""
-        import tomllib
-
-        from ..components.material import Material, micro_digest
+        from ..components.material import load_material, micro_digest
 
         out = {}
         for path in sorted((self.root / "dempipe" / "materials").glob("*.toml")):
-            material = Material.model_validate(tomllib.loads(path.read_text()))
+            material = load_material(str(path))
             out[material.name] = micro_digest(material)
         return out
 
