@@ -16,11 +16,10 @@ from __future__ import annotations
 import datetime
 import json
 import math
-import os
-import platform
 import shutil
 import sys
 from pathlib import Path
+from dempipe.study import written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 STORE = ROOT / "benchmarks" / "calibrations"
@@ -54,12 +53,10 @@ def render() -> str:
     for path in sorted(STORE.glob("*.json")):
         s = json.loads(path.read_text())
         passes.setdefault(s["material"], []).append((path.stem.rsplit("-", 1)[-1], s))
-    lines = [f"Written by `python benchmarks/calibration_budget.py` on "
-             f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
-             f"{os.cpu_count()} cores) from the calibrations' own summaries (benchmarks/calibrations/*.json, each "
-             f"the summary.json `dempipe calibrate` wrote). Tests: simulated tests run (a confined test counts one per "
-             f"pressure, an averaged test one per specimen); reused tests cost none. Worst error: the kept re-test's, "
-             f"over the targets the pass searched, in units of its tolerance (within: <= 1; '-': the pass kept no complete re-test).\n",
+    lines = [written_by("python benchmarks/calibration_budget.py") + " from the calibrations' own summaries (benchmarks/calibrations/*.json, each "
+             "the summary.json `dempipe calibrate` wrote). Tests: simulated tests run (a confined test counts one per "
+             "pressure, an averaged test one per specimen); reused tests cost none. Worst error: the kept re-test's, "
+             "over the targets the pass searched, in units of its tolerance (within: <= 1; '-': the pass kept no complete re-test).\n",
              "| rock | pass (UTC) | steps | specimens per test | tolerance | tests | reused | wall time (s) | worst error / tolerance | stopped | ships |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     totals = []

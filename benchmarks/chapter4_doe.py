@@ -14,18 +14,15 @@ interval excludes 0 on the seed's side), not resolved (it holds 0), or reversed;
 first 1, 2, ... replicates of each point, which measures the fewest replicates that resolve each."""
 from __future__ import annotations
 
-import datetime
 import math
-import os
 import pathlib
-import platform
 import sys
 import tomllib
 
 import pandas as pd
 
 from dempipe.analysis.regression import EQ_4_2, fit_response_surface
-from dempipe.study import rocks_line
+from dempipe.study import rocks_line, written_by
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import seed_studies  # noqa: E402  (benchmarks/seed_studies.py: whole_cut, ENTRY)
@@ -126,9 +123,7 @@ def render(folder: pathlib.Path, table_4_1: pathlib.Path) -> str:
     replicates = int(study.get("replicates", 1))
     ours, seed = seed_units(runs), pd.read_csv(table_4_1)
     n_points = runs["point"].nunique()
-    lines = [f"Written by `python benchmarks/chapter4_doe.py {folder} {table_4_1}` on "
-             f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
-             f"{os.cpu_count()} cores), from the sweep of `{study.get('scenario')}` with set = {study.get('set', [])}, "
+    lines = [written_by(f"python benchmarks/chapter4_doe.py {folder} {table_4_1}") + f", from the sweep of `{study.get('scenario')}` with set = {study.get('set', [])}, "
              f"{replicates} replicate(s) a point: {len(ours)} of {len(runs)} cuts finished, on "
              f"{ours['point'].nunique()} of {n_points} points; wall time of every cut summed "
              f"{runs['wall_time_s'].sum() / 3600:.2f} h. {rocks_line(folder / r for r in runs['run'])}".rstrip(), ""]

@@ -13,10 +13,7 @@ correlated (the cut over the batch means' effective count: a cutter flying in ar
 kick keeps its depth correlated over an arc's length)."""
 from __future__ import annotations
 
-import datetime
-import os
 import pathlib
-import platform
 import sys
 import tomllib
 
@@ -25,12 +22,11 @@ import pandas as pd
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import chapter4_doe  # noqa: E402
 import seed_studies  # noqa: E402
+from dempipe.study import written_by
 
 
 def render(folders: list[pathlib.Path]) -> str:
-    lines = [f"Written by `python benchmarks/chapter4_probes.py {' '.join(str(f) for f in folders)}` on "
-             f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
-             f"{os.cpu_count()} cores): chapter4-doe's corners tried again (the script's docstring).", ""]
+    lines = [written_by(f"python benchmarks/chapter4_probes.py {' '.join(str(f) for f in folders)}") + ": chapter4-doe's corners tried again (the script's docstring).", ""]
     for folder in folders:
         study = tomllib.loads((folder / "study.toml").read_text())
         x_hi = seed_studies.cut_end(study)

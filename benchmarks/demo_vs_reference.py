@@ -13,16 +13,14 @@ mode at the demo's depth of cut (its scenario file says why): its DOC is the set
 mean Fy is the WOB that depth takes on the finer rock."""
 from __future__ import annotations
 
-import datetime
 import json
 import math
-import os
 import pathlib
-import platform
 import sys
 import tempfile
 
 import pandas as pd
+from dempipe.study import written_by
 
 DEMO, REFERENCE = ("cutting-demo", 10), ("cutting-reference", 4)
 METRICS = [("mse_x_Pa", "MSE_x", 1e-6, "MPa"), ("mse_total_Pa", "MSE_total", 1e-6, "MPa"),
@@ -88,9 +86,7 @@ def render(demo: pathlib.Path, ref: pathlib.Path) -> str:
             grade.append(f"| {row['seed']} | {row['state']}: {' '.join(str(row.get('reason', '')).split())[:160]} | | |")
     failed = lambda s, name: "".join(f"\n{name} replicate {f['replicate']} (rock.seed = {f['seed']}) failed: "
                                     f"{' '.join(str(f['reason']).split())[:200]}" for f in s["failed"])
-    head = (f"Written by `python benchmarks/demo_vs_reference.py` on "
-            f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
-            f"{os.cpu_count()} cores, 1 rank a replicate, 2 at a time): `cutting-demo` ({d['replicates_done']} of "
+    head = (written_by("python benchmarks/demo_vs_reference.py", ", 1 rank a replicate, 2 at a time") + f": `cutting-demo` ({d['replicates_done']} of "
             f"{d['replicates']} replicates done) against `cutting-reference` ({r['replicates_done']} of "
             f"{r['replicates']}), each pooled over the replicates that finished (Student t, 95 %). "
             f"{rocks_line([demo, ref])}".rstrip() + "\n")

@@ -16,13 +16,11 @@ structure: the installation gap x 0.5 (fewer joints) and 2 elements a joint inst
 the joint's bending resistance that makes the interlocking)."""
 from __future__ import annotations
 
-import datetime
-import os
-import platform
 import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from dempipe.study import written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE = ROOT / "benchmarks" / "flatjoint-friction-knobs.md"
@@ -84,9 +82,7 @@ def render(names: list[str], got: dict, argv: list[str]) -> str:
     from dempipe.calibrate import Micro
     from dempipe.components.material import load_material
 
-    lines = [f"Written by `python benchmarks/flatjoint_friction_knobs.py{' ' + ' '.join(argv) if argv else ''}` on "
-             f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
-             f"{os.cpu_count()} cores): each row one specimen (rock.seed {SEED}) at the scenes' defaults; phi from "
+    lines = [written_by(f"python benchmarks/flatjoint_friction_knobs.py{' ' + ' '.join(argv) if argv else ''}") + f": each row one specimen (rock.seed {SEED}) at the scenes' defaults; phi from "
              f"the confined test at 0 and 2000 psi (Mohr-Coulomb, Appendix B); UCS from the UCS test, T from the "
              f"tension test.\n",
              "| rock | micro-parameters | bond friction angle (deg) | joint friction | installation gap (R_min) | "

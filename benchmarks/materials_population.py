@@ -37,6 +37,7 @@ import tempfile
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from dempipe.study import written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "benchmarks" / "materials-population.json"
@@ -200,8 +201,7 @@ def out_of_sample_line(rows, names: list[str], seeds: int) -> str:
 def render(rows, command: str, seeds: int, dates: list[str] | None = None, kept_in: str = "") -> str:
     measured = (f"; the re-tests, kept in {kept_in}, ran {dates[0]} to {dates[-1]}"
                 if dates and dates[0] != dates[-1] else "")
-    lines = [f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
-             f"({platform.node() or 'vm'}, {os.cpu_count()} cores{measured}): each shipped rock's re-tests at the scenes' "
+    lines = [written_by(command, measured) + f": each shipped rock's re-tests at the scenes' "
              f"defaults (10 mm x 20 mm; tests/materials' cases: a flat-joint rock's E and nu on strong bonds) on "
              f"rock.seed 1-{seeds}, every property the rock has a target for but the friction angle. Held: as the "
              f"re-tests hold it, to its target or as measured (the model does not reach the target). Mean: of the "

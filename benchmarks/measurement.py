@@ -22,6 +22,7 @@ import numpy as np
 from scipy.signal import lfilter
 
 from dempipe.analysis import steady
+from dempipe.study import written_by
 
 
 def statistics_cost() -> list[str]:
@@ -54,9 +55,9 @@ def demo(ranks: int, cache: Path, runs: Path) -> tuple[float, dict]:
 
 
 def main(argv: list[str]) -> None:
-    lines = [f"# Measurement cost", "", f"`python benchmarks/measurement.py {' '.join(argv)}` on "
-             f"{time.strftime('%Y-%m-%d %H:%M')} (machine: {platform.node()} {platform.machine()}, "
-             f"{os.cpu_count()} cores, Python {platform.python_version()})", "", "## Statistics", ""]
+    lines = ["# Measurement cost", "", written_by(f"python benchmarks/measurement.py {' '.join(argv)}",
+                                                  f", {platform.machine()}, Python {platform.python_version()}"),
+             "", "## Statistics", ""]
     lines += statistics_cost()
     if "--skip-demo" not in argv:
         lines += ["", "## The demo (`dempipe run cutting-demo`), wall time of the whole command", "",

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import platform
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from dempipe.study import written_by
 
 REPO = Path(__file__).resolve().parents[1]
 OUT = REPO / "tests" / "MUTATIONS.md"
@@ -52,6 +54,13 @@ def run_tests(tests: str) -> tuple[bool, str]:
 
 
 def main() -> None:
+    # A mutation is written into the checkout itself (the tests import it); a stop by SIGTERM or
+    # SIGHUP (a timeout, a closed terminal) must still run the `finally` that restores the file.
+    def stop(signum, frame):
+        raise SystemExit(f"stopped by signal {signum}: the mutated file is restored")
+
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, stop)
     rows = []
     for what, rel, old, new, tests in MUTATIONS:
         path = REPO / rel
@@ -72,8 +81,8 @@ def main() -> None:
     lines = [
         "# Deliberate mutations and the tests that caught them",
         "",
-        f"Written by `python benchmarks/mutations.py` on {time.strftime('%Y-%m-%d')} "
-        f"({platform.machine()}, Python {platform.python_version()}). Each row is one plausible bug put",
+        written_by("python benchmarks/mutations.py", f", {platform.machine()}, Python {platform.python_version()}")
+        + ". Each row is one plausible bug put",
         "into the source, the named tests run against it, the file restored. The unmutated code passes",
         f"the same tests: {'yes' if not clean else 'NO: ' + why}.",
         "",

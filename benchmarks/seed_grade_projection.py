@@ -23,15 +23,11 @@ The model, and what it assumes:
 """
 from __future__ import annotations
 
-import datetime
 import json
-import math
-import os
 import pathlib
-import platform
 import sys
 
-from dempipe.study import rocks_line
+from dempipe.study import rocks_line, written_by
 
 CORES = {"one core": 1, "a 32-core node": 32, "4 nodes of 32 cores (Parsl)": 128}
 REPLICATES = (1, 3)
@@ -85,9 +81,7 @@ def human(s: float) -> str:
 def main(folders: list[pathlib.Path]) -> str:
     rate, rate_rows = measured_rate(folders)
     points, disks = ch4_points()
-    lines = [f"Written by `python benchmarks/seed_grade_projection.py {' '.join(str(f) for f in folders)}` on "
-             f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
-             f"{os.cpu_count()} cores). The model and its assumptions: the script's docstring. "
+    lines = [written_by(f"python benchmarks/seed_grade_projection.py {' '.join(str(f) for f in folders)}") + f". The model and its assumptions: the script's docstring. "
              f"{rocks_line(folders)}".rstrip(), "",
              "Measured rate (1 rank each):", "", "| run | steps | disks (mean) | LAMMPS wall (s) | atom-steps/s |",
              "|---|---|---|---|---|", *rate_rows, f"| mean | | | | {rate:.3g} |", "",

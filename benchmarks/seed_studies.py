@@ -20,11 +20,8 @@ flat-joint studies through the moving window (window-fj-wob, babatunde-study, ba
 run's whole cut past its entry, steady or not (`whole_cut`): a flat-joint cut is often intermittent."""
 from __future__ import annotations
 
-import datetime
 import math
-import os
 import pathlib
-import platform
 import sys
 import tomllib
 
@@ -35,7 +32,7 @@ from scipy import stats
 from dempipe.analysis.regression import fit_response_surface
 from dempipe.analysis.steady import welch_difference
 from dempipe.io.fix_print import read_fix_print
-from dempipe.study import rocks_line
+from dempipe.study import rocks_line, written_by
 
 PSI = 6894.757  # Pa
 
@@ -48,8 +45,7 @@ def header(study: str, folder: pathlib.Path, extra: str = "") -> list[str]:
     # the study file that ran (the folder is sweep-NAME-HASH): a subset of a built-in study names itself
     ran = "-".join(folder.name.split("-")[1:-1]) or study
     subset = "" if ran == study else f" (a study file of its own: {spec.get('summary', '')})"
-    return [f"Written by `{cmd}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
-            f"({platform.node() or 'vm'}, {os.cpu_count()} cores), from `dempipe study sweep {ran}`{subset} "
+    return [written_by(cmd) + f", from `dempipe study sweep {ran}`{subset} "
             f"(scenario `{spec.get('scenario')}`, set = {spec.get('set', [])}, {spec.get('replicates', 1)} "
             f"replicates a point): {done} of {len(runs)} runs found a steady window; a run took "
             f"{runs['wall_time_s'].mean():.0f} s on average ({runs['wall_time_s'].sum() / 3600:.2f} h of runs in all). "

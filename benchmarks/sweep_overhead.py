@@ -25,6 +25,7 @@ sys.path.insert(0, str(ROOT))
 
 from dempipe import sweep  # noqa: E402
 from dempipe.scenes import RunOptions  # noqa: E402
+from dempipe.study import written_by  # noqa: E402
 
 ROCK = ROOT / "tests" / "data" / "test_rock.toml"
 
@@ -86,9 +87,8 @@ def main() -> None:
     else:
         results["parsl (examples/parsl-local.py)"] = timed_pass(
             s, child, sweep.ParslExecutor(ROOT / "examples" / "parsl-local.py"))
-    lines = [f"Written by `python benchmarks/sweep_overhead.py --points {args.points}` on "
-             f"{time.strftime('%Y-%m-%d %H:%M')} ({platform.node()}, {os.cpu_count()} cores, load "
-             f"{os.getloadavg()[0]:.1f}).", "",
+    lines = [written_by(f"python benchmarks/sweep_overhead.py --points {args.points}",
+                        f", load {os.getloadavg()[0]:.1f}") + ".", "",
              f"{len(s.points)} tiny specimens run for real first: {real:.1f} s for the whole sweep "
              f"(2 at a time). Then every point again, reused from its done folder:", "",
              "| executor | start (s) | first point back (s) | all points (s) | per point after the first (s) "

@@ -20,9 +20,7 @@ again, dempipe.runs)."""
 from __future__ import annotations
 
 import argparse
-import datetime
 import os
-import platform
 import statistics
 import sys
 import tempfile
@@ -30,6 +28,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
+from dempipe.study import written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 SEEDS = (1, 2, 3)
@@ -78,8 +77,7 @@ def measure(work: Path, jobs: int) -> list[tuple[str, int, dict]]:
 
 
 def render(rows: list[tuple[str, int, dict]], command: str) -> str:
-    lines = [f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
-             f"({platform.node() or 'vm'}, {os.cpu_count()} cores): each shipped rock's UCS re-test at the scenes' "
+    lines = [written_by(command) + f": each shipped rock's UCS re-test at the scenes' "
              f"defaults on rock.seed {SEEDS[0]}-{SEEDS[-1]}, its curve read three ways (the script's docstring). "
              f"'climb': the UCS (the highest stress) over the reading, -1.", "",
              "| rock | seed | UCS (MPa) | at strain | first peak (MPa) | climb past it | before dilation (MPa) | "

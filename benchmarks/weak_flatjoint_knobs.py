@@ -10,14 +10,13 @@ last move, which a rate-free model's UCS would follow x 1.3), the joints' fricti
 friction step's knob), and 0.08 more of the joints bonded (the flat-joint UCS/T step's knob)."""
 from __future__ import annotations
 
-import datetime
 import os
-import platform
 import statistics
 import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from dempipe.study import written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE = ROOT / "benchmarks" / "weak-flatjoint-knobs.md"
@@ -70,10 +69,8 @@ def measure(names: list[str], work: Path, jobs: int) -> dict:
 def render(names: list[str], got: dict, argv: list[str]) -> str:
     from dempipe.components.material import load_material
 
-    lines = [f"Written by `python benchmarks/weak_flatjoint_knobs.py{' ' + ' '.join(argv) if argv else ''}` on "
-             f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC ({platform.node() or 'vm'}, "
-             f"{os.cpu_count()} cores): each row three specimens (rock.seed 1-3) at the scenes' defaults; mean +- the "
-             f"seeds' sample standard deviation; change: of the mean against the shipped file's.\n",
+    lines = [written_by(f"python benchmarks/weak_flatjoint_knobs.py{' ' + ' '.join(argv) if argv else ''}") + ": each row three specimens (rock.seed 1-3) at the scenes' defaults; mean +- the "
+             "seeds' sample standard deviation; change: of the mean against the shipped file's.\n",
              "| rock | micro-parameters | UCS (MPa) | UCS change | T (MPa) | T change | UCS/T |", "|---|---|---|---|---|---|---|"]
     for name in names:
         t = load_material(name).targets

@@ -8,10 +8,7 @@ window bounds the disks, so the cost per mm should not grow with the length (the
 10 %) and the memory should stay flat."""
 from __future__ import annotations
 
-import datetime
-import os
 import pathlib
-import platform
 import sys
 import tempfile
 
@@ -19,6 +16,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent))  # the t
 
 from tests.scenes.test_cutting import SMALL_CUT, cut_folder  # noqa: E402
 from tests.scenes.test_window_cut import WINDOW  # noqa: E402
+from dempipe.study import written_by
 
 LENGTHS = (0.05, 0.10, 0.20)  # m
 DEPTH = ["cutter.control=depth", "cutter.depth=1e-3"]
@@ -53,9 +51,8 @@ def main() -> None:
                      f"| {r['memory_mb']:.2f} |")
     command = " ".join(["python benchmarks/window_cost.py"] + sys.argv[1:])
     sys.stdout.write(
-        f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
-        f"({platform.node() or 'vm'}, {os.cpu_count()} cores, one cut at a time on 1 rank): the test rock cut in depth "
-        f"mode at 1 mm through a window of 5 tiles of 5 mm, at three lengths.\n\n" + "\n".join(lines) + "\n")
+        written_by(command, ", one cut at a time on 1 rank") + ": the test rock cut in depth "
+        "mode at 1 mm through a window of 5 tiles of 5 mm, at three lengths.\n\n" + "\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":

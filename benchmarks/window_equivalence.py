@@ -10,11 +10,8 @@ periodic tiles), so equivalence is of distributions, not of cut for cut."""
 from __future__ import annotations
 
 import argparse
-import datetime
 import json
-import os
 import pathlib
-import platform
 import sys
 import tempfile
 
@@ -24,6 +21,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from demo_vs_reference import comparison  # noqa: E402
 from tests.scenes.test_cutting import SMALL_CUT  # noqa: E402
 from tests.scenes.test_window_cut import WINDOW  # noqa: E402
+from dempipe.study import written_by
 
 DEPTH = ["cutter.control=depth", "cutter.depth=2e-3"]
 LENGTH = 0.035  # the window's cut_length (tests/scenes/test_window_cut.py)
@@ -53,8 +51,7 @@ def main() -> None:
                      for name, s in (("windowed", windowed), ("whole", whole)) for f in s["failed"])
     command = " ".join(["python benchmarks/window_equivalence.py"] + sys.argv[1:])
     sys.stdout.write(
-        f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
-        f"({platform.node() or 'vm'}, {os.cpu_count()} cores, 1 rank a replicate, 2 at a time): the test rock cut "
+        written_by(command, ", 1 rank a replicate, 2 at a time") + f": the test rock cut "
         f"{1e3 * LENGTH:.0f} mm in depth mode at 2 mm through the moving window ({windowed['replicates_done']} of "
         f"{windowed['replicates']} replicates done) and on a fixed specimen ({whole['replicates_done']} of "
         f"{whole['replicates']}), each pooled over the replicates that finished (Student t, 95 %).\n\n"

@@ -32,12 +32,10 @@ The whole `cutting-ch4` cut (250 mm at 1 m/s) is its rendered steps x t(P).
 from __future__ import annotations
 
 import argparse
-import datetime
-import os
 import pathlib
-import platform
 import sys
 import tempfile
+from dempipe.study import written_by
 
 SCENARIO = "cutting-ch4"
 TILE = 0.015  # m
@@ -161,8 +159,7 @@ def main() -> None:
 
     command = " ".join(["python benchmarks/window_scaling.py"] + sys.argv[1:])
     sys.stdout.write(
-        f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
-        f"({platform.node() or 'vm'}, {os.cpu_count()} cores; the rank counts one after the other): `{SCENARIO}` "
+        written_by(command, "; the rank counts one after the other") + f": `{SCENARIO}` "
         f"through the moving window ({TILES} tiles of {1e3 * TILE:.0f} mm x {1e3 * res.scenario.rock.height:.0f} mm), "
         f"the first {k} chunks of its cut on each rank count (each stopped at --max-wall {args.max_wall:g} s). "
         f"Sections: LAMMPS's timing breakdown, the ranks' average, as a share of the loop time.\n\n"
@@ -195,8 +192,7 @@ def compare_tiles(args) -> None:
                      f"{step / (first['loop_s'] / first['steps']):.2f} | {whole * step / 3600:.1f} h |")
     command = " ".join(["python benchmarks/window_scaling.py"] + sys.argv[1:])
     sys.stdout.write(
-        f"Written by `{command}` on {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC "
-        f"({platform.node() or 'vm'}, {os.cpu_count()} cores; the windows one after the other): `{SCENARIO}` "
+        written_by(command, "; the windows one after the other") + f": `{SCENARIO}` "
         f"through the moving window of tiles of {1e3 * TILE:.0f} mm on {ranks} rank(s), the first {k} chunks of "
         f"its cut each (each stopped at --max-wall {args.max_wall:g} s).\n\n" + "\n".join(lines) + "\n")
 

@@ -24,7 +24,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import platform
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -32,7 +31,7 @@ from pathlib import Path
 from . import engine, runs
 from .errors import InputError, Interrupted, SimulationError
 from .scenes import RunOptions
-from .study import open_study, rocks_line
+from .study import open_study, rocks_line, written_by
 
 # a cap that no study of one scenario here needs (the issue's measurement grade is ~5-10): more
 # is a sweep's job (issue 17), and a typo such as 1000 would queue days of runs
@@ -117,9 +116,8 @@ def run_replicates(ref: str, overrides=(), n: int = 3, jobs: int = 1, options: R
                           wall_time_s=time.time() - t_study)
         raise
     summary = pool(rows)
-    summary["written"] = (f"by dempipe run {ref} --replicates {n} --jobs {jobs} --np {options.ranks}"
-                          + "".join(f" --set {o}" for o in others)
-                          + f" on {time.strftime('%Y-%m-%d %H:%M')} ({platform.node()}, {os.cpu_count()} cores)")
+    summary["written"] = written_by(f"dempipe run {ref} --replicates {n} --jobs {jobs} --np {options.ranks}"
+                                    + "".join(f" --set {o}" for o in others))
     write_tables(folder, rows, summary)
     done = summary["replicates_done"]
     if done == 0:
@@ -174,8 +172,8 @@ def _finite(obj):
 
 def markdown(summary: dict, rocks: str = "") -> str:
     """The pooled table; `rocks`, the line naming the rocks the replicates ran on (study.rocks_line)."""
-    lines = [f"Pooled over {summary['replicates_done']} of {summary['replicates']} replicates "
-             f"(Student t, 95 %); written {summary.get('written', '')}:", ""] + ([rocks, ""] if rocks else []) + [
+    lines = [f"{summary.get('written', 'Written by dempipe')}. Pooled over {summary['replicates_done']} of "
+             f"{summary['replicates']} replicates (Student t, 95 %):", ""] + ([rocks, ""] if rocks else []) + [
         "| metric | mean | ± 95 % | replicates |", "|---|---|---|---|"]
     for name, m in summary["metrics"].items():
         half = m["ci95"]

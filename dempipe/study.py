@@ -338,18 +338,27 @@ def es_study(ref: str, depths: list[float], overrides=(), options: RunOptions = 
     return StudyResult(study_dir, table, 0, "E_Pa", messages)
 
 
-def provenance(what: str, run_dirs=()) -> str:
-    """Where a generated table came from: the command, the date and the machine (a number in the
-    docs is written by the command that measured it), and the rocks its runs stood on
-    (`rocks_line` of `run_dirs`)."""
+def written_by(command: str, note: str = "") -> str:
+    """The opening of every generated file's header: the command that wrote it, the date (UTC) and
+    the machine it ran on (a number in the docs is written by the command that measured it).
+    `note` goes inside the machine's brackets (ranks, load, how the runs were scheduled)."""
+    import datetime
     import os
     import platform
+
+    when = datetime.datetime.now(datetime.timezone.utc)
+    return (f"Written by `{command}` on {when:%Y-%m-%d %H:%M} UTC "
+            f"({platform.node() or 'vm'}, {os.cpu_count()} cores{note})")
+
+
+def provenance(what: str, run_dirs=()) -> str:
+    """Where a generated table came from (`written_by` of the `dempipe` command line) and the rocks
+    its runs stood on (`rocks_line` of `run_dirs`)."""
     import sys
 
     args = " ".join(sys.argv[1:]) if sys.argv and sys.argv[0].endswith("dempipe") else what
     rocks = rocks_line(run_dirs)
-    return (f"Written by `dempipe {args}` on {time.strftime('%Y-%m-%d %H:%M')} ({platform.node()}, {os.cpu_count()} cores)."
-            + (f" {rocks}" if rocks else ""))
+    return written_by(f"dempipe {args}") + "." + (f" {rocks}" if rocks else "")
 
 
 def rocks_line(run_dirs) -> str:

@@ -196,3 +196,18 @@ def test_a_generated_header_names_each_rock_and_its_micro_parameters(tmp_path):
     assert line == (f"{ROCKS_AS_RUN} `medium` `{first}` in {n[first]} run{'s' * (n[first] > 1)}, `{second}` in "
                     f"{n[second]} run{'s' * (n[second] > 1)}; `weak` `{micro_digest(load_material('weak'))}` in 1 run.")
     assert rocks_line([tmp_path / "nothing-here"]) == ""
+
+
+def test_a_generated_header_opens_with_its_command_date_and_machine():
+    # one helper writes every generated file's opening (benchmarks/*.py, study tables, replicates'
+    # summary.md): the command in backticks, the UTC minute, the machine and its cores, a note
+    import re
+
+    from dempipe.replicates import markdown
+    from dempipe.study import written_by
+
+    line = written_by("python benchmarks/x.py a b", ", 1 rank a replicate")
+    assert re.fullmatch(r"Written by `python benchmarks/x\.py a b` on \d{4}-\d\d-\d\d \d\d:\d\d UTC "
+                        r"\([^,()]+, \d+ cores, 1 rank a replicate\)", line), line
+    summary = {"written": line, "replicates_done": 1, "replicates": 2, "metrics": {}, "failed": []}
+    assert markdown(summary).startswith(f"{line}. Pooled over 1 of 2 replicates (Student t, 95 %):")
