@@ -9,6 +9,7 @@ Usage: python benchmarks/cache_load.py [REPEATS] [--set key=value ...]
 
 from __future__ import annotations
 
+import argparse
 import platform
 import sys
 import tempfile
@@ -22,8 +23,11 @@ SMALL = ["rock.width=0.02", "rock.height=0.01", "rock.min_diameter=0.0008"]
 
 
 def main(argv: list[str]) -> None:
-    repeats = int(argv[0]) if argv and argv[0].isdigit() else 3
-    overrides = SMALL + [a for a in argv[1:] if "=" in a and not a.startswith("--")]
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("repeats", nargs="?", type=int, default=3)
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    args = parser.parse_args(argv)
+    repeats, overrides = args.repeats, SMALL + args.set
     print(f"# `python benchmarks/cache_load.py {' '.join(argv)}` on {time.strftime('%Y-%m-%d')} "
           f"({platform.machine()}, Python {platform.python_version()})")
     print("| repeat | generate (s) | load (s) | ratio |\n|---|---|---|---|")

@@ -13,6 +13,7 @@ the last unbroken run of passes that ship (a later one ended where it began) (ea
 one before wrote, as the material files' comments tell)."""
 from __future__ import annotations
 
+import argparse
 import datetime
 import json
 import math
@@ -145,6 +146,9 @@ def floor_of(rows: list[dict], name: str, held: dict, digest: str, seeds: range 
 
 if __name__ == "__main__":
     sys.path.insert(0, str(ROOT))
-    collect([Path(a) for a in sys.argv[1:]])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("calibrations", nargs="*", type=Path, metavar="CALIBRATION_FOLDER",
+                        help="calibration folders whose summary.json to add to benchmarks/calibrations/")
+    collect(parser.parse_args().calibrations)
     TABLE.write_text(render())
     print(f"wrote {TABLE}")

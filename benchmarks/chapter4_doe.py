@@ -14,6 +14,7 @@ interval excludes 0 on the seed's side), not resolved (it holds 0), or reversed;
 first 1, 2, ... replicates of each point, which measures the fewest replicates that resolve each."""
 from __future__ import annotations
 
+import argparse
 import math
 import pathlib
 import sys
@@ -236,8 +237,10 @@ def projected_replicates(fit, term: str, replicates: int) -> int:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2:
-        sys.exit(__doc__)
     here = pathlib.Path(__file__).resolve().parents[1]
-    ref = pathlib.Path(sys.argv[2]) if len(sys.argv) > 2 else here.parent / "shared" / "reference" / "table_4_1_cutting_doe.csv"
-    sys.stdout.write(render(pathlib.Path(sys.argv[1]), ref))
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("folder", type=pathlib.Path, metavar="STUDY_FOLDER")
+    parser.add_argument("table_4_1", nargs="?", type=pathlib.Path, metavar="TABLE_4_1_CSV",
+                        default=here.parent / "shared" / "reference" / "table_4_1_cutting_doe.csv")
+    args = parser.parse_args()
+    sys.stdout.write(render(args.folder, args.table_4_1))

@@ -13,6 +13,7 @@ correlated (the cut over the batch means' effective count: a cutter flying in ar
 kick keeps its depth correlated over an arc's length)."""
 from __future__ import annotations
 
+import argparse
 import pathlib
 import sys
 import tomllib
@@ -48,6 +49,6 @@ def render(folders: list[pathlib.Path]) -> str:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2:
-        sys.exit(__doc__)
-    sys.stdout.write(render([pathlib.Path(a) for a in sys.argv[1:]]))
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("folders", nargs="+", type=pathlib.Path, metavar="STUDY_FOLDER")
+    sys.stdout.write(render(parser.parse_args().folders))

@@ -13,6 +13,7 @@ mode at the demo's depth of cut (its scenario file says why): its DOC is the set
 mean Fy is the WOB that depth takes on the finer rock."""
 from __future__ import annotations
 
+import argparse
 import json
 import math
 import pathlib
@@ -96,7 +97,10 @@ def render(demo: pathlib.Path, ref: pathlib.Path) -> str:
 
 
 if __name__ == "__main__":
-    runs = pathlib.Path(sys.argv[1]) if len(sys.argv) > 1 else pathlib.Path(tempfile.mkdtemp(prefix="dempipe-ref-"))
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("runs", nargs="?", type=pathlib.Path, metavar="RUNS_DIR",
+                        help="where the replicates go (default: a new temporary folder)")
+    runs = parser.parse_args().runs or pathlib.Path(tempfile.mkdtemp(prefix="dempipe-ref-"))
     demo = replicates(runs, *DEMO)
     ref = replicates(runs, *REFERENCE)
     sys.stdout.write(render(demo, ref))

@@ -16,6 +16,7 @@ structure: the installation gap x 0.5 (fewer joints) and 2 elements a joint inst
 the joint's bending resistance that makes the interlocking)."""
 from __future__ import annotations
 
+import argparse
 import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
@@ -105,9 +106,12 @@ def render(names: list[str], got: dict, argv: list[str]) -> str:
 if __name__ == "__main__":
     sys.path.insert(0, str(ROOT))
     argv = sys.argv[1:]
-    opts = {k: argv[argv.index(k) + 1] for k in ("--work", "--jobs") if k in argv}
-    work = Path(opts["--work"]) if "--work" in opts else Path(tempfile.mkdtemp(prefix="dempipe-fj-phi-"))
-    names = [a for i, a in enumerate(argv) if not a.startswith("--") and (i == 0 or argv[i - 1] not in opts)]
-    got = measure(names or ["weak1-fj", "strong-fj"], work, int(opts.get("--jobs", 1)))
-    TABLE.write_text(render(names or ["weak1-fj", "strong-fj"], got, argv))
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("rocks", nargs="*", default=["weak1-fj", "strong-fj"], metavar="ROCK")
+    parser.add_argument("--work", type=Path, help="where the runs go (default: a new temporary folder)")
+    parser.add_argument("--jobs", type=int, default=1)
+    args = parser.parse_args(argv)
+    work = args.work or Path(tempfile.mkdtemp(prefix="dempipe-fj-phi-"))
+    got = measure(args.rocks, work, args.jobs)
+    TABLE.write_text(render(args.rocks, got, argv))
     print(f"wrote {TABLE}")

@@ -10,6 +10,7 @@ E (E and nu as `dempipe calibrate` measures a flat-joint rock's) and `dempipe ru
 on the tree before a change and after it (another checkout: `run` imports dempipe from TREE)."""
 from __future__ import annotations
 
+import argparse
 import datetime
 import json
 import os
@@ -84,8 +85,18 @@ def render(before: dict, after: dict, argv: list[str]) -> str:
 
 
 if __name__ == "__main__":
-    if sys.argv[1] == "run":
-        run(sys.argv[2], pathlib.Path(sys.argv[3]), sys.argv[4:])
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    verbs = parser.add_subparsers(dest="verb", required=True)
+    run_p = verbs.add_parser("run", help="re-test the flat-joint rocks with TREE's dempipe into OUT/results.json")
+    run_p.add_argument("tree", metavar="TREE")
+    run_p.add_argument("out", type=pathlib.Path, metavar="OUT")
+    run_p.add_argument("names", nargs="*", metavar="NAME")
+    render_p = verbs.add_parser("render", help="the table of two runs' results.json, before and after")
+    render_p.add_argument("before", metavar="BEFORE.json")
+    render_p.add_argument("after", metavar="AFTER.json")
+    args = parser.parse_args()
+    if args.verb == "run":
+        run(args.tree, args.out, args.names)
     else:
-        before, after = (json.loads(pathlib.Path(p).read_text()) for p in sys.argv[2:4])
-        sys.stdout.write(render(before, after, sys.argv[2:4]))
+        before, after = (json.loads(pathlib.Path(p).read_text()) for p in (args.before, args.after))
+        sys.stdout.write(render(before, after, [args.before, args.after]))

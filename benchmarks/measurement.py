@@ -8,6 +8,7 @@ Usage: python benchmarks/measurement.py [--skip-demo]
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import platform
@@ -55,11 +56,14 @@ def demo(ranks: int, cache: Path, runs: Path) -> tuple[float, dict]:
 
 
 def main(argv: list[str]) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--skip-demo", action="store_true", help="the statistics' cost alone")
+    skip_demo = parser.parse_args(argv).skip_demo
     lines = ["# Measurement cost", "", written_by(f"python benchmarks/measurement.py {' '.join(argv)}",
                                                   f", {platform.machine()}, Python {platform.python_version()}"),
              "", "## Statistics", ""]
     lines += statistics_cost()
-    if "--skip-demo" not in argv:
+    if not skip_demo:
         lines += ["", "## The demo (`dempipe run cutting-demo`), wall time of the whole command", "",
                   "| ranks | specimen | wall (s) | MSE_x (MPa) | DOC (mm) | mean Fy / WOB |", "|---|---|---|---|---|---|"]
         work = Path(tempfile.mkdtemp(prefix="dempipe-measure-"))

@@ -9,6 +9,7 @@ tests must import the mutated checkout): python benchmarks/mutations.py
 
 from __future__ import annotations
 
+import argparse
 import platform
 import shutil
 import signal
@@ -96,4 +97,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
+    argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter).parse_args()
     main()

@@ -7,6 +7,7 @@ ratio of wall times. Usage: python benchmarks/overhead.py [REPEATS] [--set key=v
 
 from __future__ import annotations
 
+import argparse
 import os
 import platform
 import shutil
@@ -25,8 +26,11 @@ SMALL = ["rock.width=0.025", "rock.height=0.006", "cutter.length=0.004", "dampin
 
 
 def main(argv: list[str]) -> None:
-    repeats = int(argv[0]) if argv and argv[0].isdigit() else 3
-    overrides = SMALL + [a.split("=", 1)[1] if a.startswith("--set=") else a for a in argv[1:] if "=" in a]
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("repeats", nargs="?", type=int, default=3)
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    args = parser.parse_args(argv)
+    repeats, overrides = args.repeats, SMALL + args.set
     res = resolve("cutting-demo", overrides)
     work = Path(tempfile.mkdtemp(prefix="dempipe-overhead-"))
     spec = run_inputs(res, RunOptions(runs_dir=work / "runs", cache_dir=work / "cache"))["specimen"]

@@ -26,6 +26,7 @@ model holds both), so its bond loop does that work.
 
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import platform
@@ -128,11 +129,12 @@ CPU = re.compile(r"([0-9.]+)% CPU use with")
 
 
 def main(argv: list[str]) -> None:
-    side = int(argv[0]) if argv else 174
-    steps = int(argv[1]) if len(argv) > 1 else 2000
-    ranks = int(argv[2]) if len(argv) > 2 else 1
-    repeats = int(argv[3]) if len(argv) > 3 else 2
-    squeeze = float(argv[4]) if len(argv) > 4 else -1e-4
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    for name, kind, default in (("side", int, 174), ("steps", int, 2000), ("ranks", int, 1), ("repeats", int, 2),
+                                ("squeeze", float, -1e-4)):
+        parser.add_argument(name, nargs="?", type=kind, default=default)
+    args = parser.parse_args(argv)
+    side, steps, ranks, repeats, squeeze = args.side, args.steps, args.ranks, args.repeats, args.squeeze
     material = load_material("medium")
     pos, bonds, vel = lattice(side)
     geom = BondGeometry(RADIUS, disk_mass(material.density, RADIUS), material.contact.damping_ratio)

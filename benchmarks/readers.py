@@ -12,6 +12,7 @@ python benchmarks/readers.py [REPEATS] [--keep DIR]   (default 2; --keep: write 
 
 from __future__ import annotations
 
+import argparse
 import io
 import os
 import platform
@@ -123,10 +124,12 @@ def machine() -> str:
 
 
 def main(argv: list[str]) -> None:
-    keep = argv.index("--keep") if "--keep" in argv else None
-    work = Path(argv[keep + 1]) if keep is not None else Path(tempfile.mkdtemp(prefix="dempipe-readers-"))
-    argv = [a for k, a in enumerate(argv) if keep is None or k not in (keep, keep + 1)]
-    repeats = int(argv[0]) if argv else 2
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("repeats", nargs="?", type=int, default=2)
+    parser.add_argument("--keep", type=Path, metavar="DIR")
+    args = parser.parse_args(argv)
+    keep, repeats = args.keep, args.repeats
+    work = keep if keep is not None else Path(tempfile.mkdtemp(prefix="dempipe-readers-"))
     where = machine()
     written = write_dumps(work)
     text = written["text"]["file"]

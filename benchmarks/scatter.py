@@ -12,6 +12,7 @@ Usage: python benchmarks/scatter.py [N]   (N = 6 seeds: ~2 min on one core of th
 
 from __future__ import annotations
 
+import argparse
 import json
 import platform
 import statistics
@@ -35,7 +36,9 @@ CASES = {
 
 
 def main(argv: list[str]) -> None:
-    n = int(argv[0]) if argv else 6
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("n", nargs="?", type=int, default=6, metavar="N")
+    n = parser.parse_args(argv).n
     work = Path(tempfile.mkdtemp(prefix="dempipe-scatter-"))
     out = {"command": f"python benchmarks/scatter.py {' '.join(argv)}".strip(), "date": time.strftime("%Y-%m-%d"),
            "machine": f"{platform.machine()}, {platform.node()}, Python {platform.python_version()}",

@@ -23,6 +23,7 @@ The model, and what it assumes:
 """
 from __future__ import annotations
 
+import argparse
 import json
 import pathlib
 import sys
@@ -109,6 +110,6 @@ def main(folders: list[pathlib.Path]) -> str:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 2:
-        sys.exit(__doc__)
-    sys.stdout.write(main([pathlib.Path(a) for a in sys.argv[1:]]))
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("folders", nargs="+", type=pathlib.Path, metavar="RUN_FOLDER")
+    sys.stdout.write(main(parser.parse_args().folders))

@@ -20,6 +20,7 @@ flat-joint studies through the moving window (window-fj-wob, babatunde-study, ba
 run's whole cut past its entry, steady or not (`whole_cut`): a flat-joint cut is often intermittent."""
 from __future__ import annotations
 
+import argparse
 import math
 import pathlib
 import sys
@@ -828,32 +829,25 @@ def maurer_fj_study(folder: pathlib.Path) -> str:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) < 3:
-        sys.exit(__doc__)
-    study, folder = sys.argv[1], pathlib.Path(sys.argv[2])
     here = pathlib.Path(__file__).resolve().parent
-    if study == "bhp-study":
-        out = bhp_study(folder)
-    elif study == "cleaning-study":
-        args = sys.argv[3:]
-        figure = pathlib.Path(args[args.index("--figure") + 1]) if "--figure" in args else here / "cleaning-study.png"
-        out = cleaning_study(folder, figure)
-    elif study == "maurer-study":
-        out = maurer_study(folder)
-    elif study == "babatunde-study":
-        out = babatunde_study(folder)
-    elif study == "babatunde-rocks":
-        args = sys.argv[3:]
-        figure = pathlib.Path(args[args.index("--figure") + 1]) if "--figure" in args else here / "babatunde-rocks.png"
-        out = babatunde_rocks(folder, figure)
-    elif study == "window-fj-wob":
-        out = window_fj_wob(folder)
-    elif study == "maurer-fj-study":
-        out = maurer_fj_study(folder)
-    elif study == "table-5-1":
-        ref = pathlib.Path(sys.argv[3]) if len(sys.argv) > 3 else here.parents[1] / "shared" / "reference" / "table_5_1_loose_sand.csv"
-        out = table_5_1(folder, ref)
+    studies = {"bhp-study": bhp_study, "cleaning-study": cleaning_study, "table-5-1": table_5_1,
+               "maurer-study": maurer_study, "window-fj-wob": window_fj_wob, "babatunde-study": babatunde_study,
+               "babatunde-rocks": babatunde_rocks, "maurer-fj-study": maurer_fj_study}
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("study", choices=studies)
+    parser.add_argument("folder", type=pathlib.Path, metavar="SWEEP_FOLDER")
+    parser.add_argument("table", nargs="?", type=pathlib.Path, metavar="TABLE_5_1.csv",
+                        help="table-5-1 only: the seed's Table 5-1 (default: ../shared/reference/table_5_1_loose_sand.csv)")
+    parser.add_argument("--figure", type=pathlib.Path, help="cleaning-study and babatunde-rocks: where the figure goes")
+    args = parser.parse_args()
+    if args.table is not None and args.study != "table-5-1":
+        parser.error(f"TABLE_5_1.csv is table-5-1's alone, not {args.study}'s")
+    if args.figure is not None and args.study not in ("cleaning-study", "babatunde-rocks"):
+        parser.error(f"--figure is for cleaning-study and babatunde-rocks, not {args.study}")
+    if args.study in ("cleaning-study", "babatunde-rocks"):
+        out = studies[args.study](args.folder, args.figure or here / f"{args.study}.png")
+    elif args.study == "table-5-1":
+        out = table_5_1(args.folder, args.table or here.parents[1] / "shared" / "reference" / "table_5_1_loose_sand.csv")
     else:
-        sys.exit(f"unknown study {study!r}; allowed: bhp-study, cleaning-study, table-5-1, maurer-study, "
-                 "window-fj-wob, babatunde-study, babatunde-rocks, maurer-fj-study")
+        out = studies[args.study](args.folder)
     sys.stdout.write(out)

@@ -7,6 +7,7 @@ python benchmarks/throughput.py [MIN_DIAMETER ...]   (default 8e-4 6e-4 4.5e-4)
 
 from __future__ import annotations
 
+import argparse
 import os
 import platform
 import shutil
@@ -23,7 +24,9 @@ BASE = ["cutter.control=depth", "cutter.depth=2e-3", "rock.width=0.03", "rock.he
 
 
 def main(argv: list[str]) -> None:
-    sizes = [float(a) for a in argv] or [8e-4, 6e-4, 4.5e-4]
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("min_diameter", nargs="*", type=float, default=[8e-4, 6e-4, 4.5e-4], metavar="MIN_DIAMETER")
+    sizes = parser.parse_args(argv).min_diameter
     work = Path(tempfile.mkdtemp(prefix="dempipe-throughput-"))
     rows = []
     for d in sizes:

@@ -10,6 +10,7 @@ last move, which a rate-free model's UCS would follow x 1.3), the joints' fricti
 friction step's knob), and 0.08 more of the joints bonded (the flat-joint UCS/T step's knob)."""
 from __future__ import annotations
 
+import argparse
 import os
 import statistics
 import sys
@@ -87,8 +88,11 @@ def render(names: list[str], got: dict, argv: list[str]) -> str:
 if __name__ == "__main__":
     sys.path.insert(0, str(ROOT))
     argv = sys.argv[1:]
-    work = Path(argv[argv.index("--work") + 1]) if "--work" in argv else Path(tempfile.mkdtemp(prefix="dempipe-weak-fj-"))
-    names = [a for i, a in enumerate(argv) if a != "--work" and (i == 0 or argv[i - 1] != "--work")] or ["weak1-fj", "weak2-fj"]
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("rocks", nargs="*", default=["weak1-fj", "weak2-fj"], metavar="ROCK")
+    parser.add_argument("--work", type=Path, help="where the runs go (default: a new temporary folder)")
+    args = parser.parse_args(argv)
+    names, work = args.rocks, args.work or Path(tempfile.mkdtemp(prefix="dempipe-weak-fj-"))
     got = measure(names, work, min(2, os.cpu_count() or 1))
     TABLE.write_text(render(names, got, argv))
     print(f"wrote {TABLE}")

@@ -8,6 +8,7 @@ window bounds the disks, so the cost per mm should not grow with the length (the
 10 %) and the memory should stay flat."""
 from __future__ import annotations
 
+import argparse
 import pathlib
 import sys
 import tempfile
@@ -38,7 +39,10 @@ def measure(runs: pathlib.Path, length: float) -> dict:
 
 
 def main() -> None:
-    runs = pathlib.Path(sys.argv[1]) if len(sys.argv) > 1 else pathlib.Path(tempfile.mkdtemp(prefix="dempipe-wcost-"))
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("runs", nargs="?", type=pathlib.Path, metavar="RUNS_DIR",
+                        help="where the cuts go (default: a new temporary folder)")
+    runs = parser.parse_args().runs or pathlib.Path(tempfile.mkdtemp(prefix="dempipe-wcost-"))
     rows = [measure(runs, L) for L in LENGTHS]
     ref = rows[0]
     lines = ["| cut length (mm) | cut (mm) | steps | disks at most | atom-steps | LAMMPS loop (s) | atom-steps / mm "
