@@ -25,7 +25,7 @@ SMALL = ["rock.width=0.02", "rock.height=0.01", "rock.min_diameter=0.0008"]
 def main(argv: list[str]) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("repeats", nargs="?", type=int, default=3)
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE")
     args = parser.parse_args(argv)
     repeats, overrides = args.repeats, SMALL + args.set
     print(f"# `python benchmarks/cache_load.py {' '.join(argv)}` on {time.strftime('%Y-%m-%d')} "

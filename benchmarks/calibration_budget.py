@@ -20,7 +20,6 @@ import math
 import shutil
 import sys
 from pathlib import Path
-from dempipe.study import written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 STORE = ROOT / "benchmarks" / "calibrations"
@@ -49,6 +48,7 @@ def ships(summary: dict) -> bool:
 
 def render() -> str:
     from dempipe.components.material import builtin_materials
+    from dempipe.study import written_by  # after __main__ puts the checkout first on sys.path
 
     passes: dict[str, list] = {}
     for path in sorted(STORE.glob("*.json")):

@@ -21,7 +21,6 @@ import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from dempipe.study import written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE = ROOT / "benchmarks" / "flatjoint-friction-knobs.md"
@@ -80,6 +79,8 @@ def measure(names: list[str], work: Path, jobs: int) -> dict:
 
 
 def render(names: list[str], got: dict, argv: list[str]) -> str:
+    from dempipe.study import written_by  # after __main__ puts the checkout first on sys.path
+
     from dempipe.calibrate import Micro
     from dempipe.components.material import load_material
 

@@ -37,7 +37,6 @@ import tempfile
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from dempipe.study import written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "benchmarks" / "materials-population.json"
@@ -199,6 +198,8 @@ def out_of_sample_line(rows, names: list[str], seeds: int) -> str:
 
 
 def render(rows, command: str, seeds: int, dates: list[str] | None = None, kept_in: str = "") -> str:
+    from dempipe.study import written_by  # after __main__ puts the checkout first on sys.path
+
     measured = (f"; the re-tests, kept in {kept_in}, ran {dates[0]} to {dates[-1]}"
                 if dates and dates[0] != dates[-1] else "")
     lines = [written_by(command, measured) + f": each shipped rock's re-tests at the scenes' "

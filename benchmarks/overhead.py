@@ -28,7 +28,7 @@ SMALL = ["rock.width=0.025", "rock.height=0.006", "cutter.length=0.004", "dampin
 def main(argv: list[str]) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("repeats", nargs="?", type=int, default=3)
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE")
     args = parser.parse_args(argv)
     repeats, overrides = args.repeats, SMALL + args.set
     res = resolve("cutting-demo", overrides)

@@ -133,7 +133,8 @@ def main(argv: list[str]) -> None:
     for name, kind, default in (("side", int, 174), ("steps", int, 2000), ("ranks", int, 1), ("repeats", int, 2),
                                 ("squeeze", float, -1e-4)):
         parser.add_argument(name, nargs="?", type=kind, default=default)
-    args = parser.parse_args(argv)
+    # after "--" every word is a positional: a SQUEEZE such as -2e-4 is not read as an option
+    args = parser.parse_args(argv if {"-h", "--help"} & set(argv) else ["--", *argv])
     side, steps, ranks, repeats, squeeze = args.side, args.steps, args.ranks, args.repeats, args.squeeze
     material = load_material("medium")
     pos, bonds, vel = lattice(side)

@@ -28,7 +28,6 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
-from dempipe.study import written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 SEEDS = (1, 2, 3)
@@ -77,6 +76,8 @@ def measure(work: Path, jobs: int) -> list[tuple[str, int, dict]]:
 
 
 def render(rows: list[tuple[str, int, dict]], command: str) -> str:
+    from dempipe.study import written_by  # after __main__ puts the checkout first on sys.path
+
     lines = [written_by(command) + f": each shipped rock's UCS re-test at the scenes' "
              f"defaults on rock.seed {SEEDS[0]}-{SEEDS[-1]}, its curve read three ways (the script's docstring). "
              f"'climb': the UCS (the highest stress) over the reading, -1.", "",

@@ -17,7 +17,6 @@ import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from dempipe.study import written_by
 
 ROOT = Path(__file__).resolve().parents[1]
 TABLE = ROOT / "benchmarks" / "weak-flatjoint-knobs.md"
@@ -68,6 +67,8 @@ def measure(names: list[str], work: Path, jobs: int) -> dict:
 
 
 def render(names: list[str], got: dict, argv: list[str]) -> str:
+    from dempipe.study import written_by  # after __main__ puts the checkout first on sys.path
+
     from dempipe.components.material import load_material
 
     lines = [written_by(f"python benchmarks/weak_flatjoint_knobs.py{' ' + ' '.join(argv) if argv else ''}") + ": each row three specimens (rock.seed 1-3) at the scenes' defaults; mean +- the "

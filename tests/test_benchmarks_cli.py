@@ -17,6 +17,10 @@ def test_every_benchmark_prints_its_usage_and_starts_nothing():
     # all at once: each is an interpreter start and its imports, no run
     procs = {p.name: subprocess.Popen([sys.executable, str(p), "--help"], cwd=ROOT, stdout=subprocess.PIPE,
                                       stderr=subprocess.PIPE, text=True) for p in SCRIPTS}
-    helped = {name: (proc.wait(timeout=300), *proc.communicate()) for name, proc in procs.items()}
-    assert {n: (rc, err[-300:]) for n, (rc, out, err) in helped.items() if rc != 0 or "usage:" not in out} == {}
+    try:
+        helped = {name: (*proc.communicate(timeout=300), proc.returncode) for name, proc in procs.items()}
+    finally:
+        for proc in procs.values():  # one that hangs (a run started) outlives no test
+            proc.kill()
+    assert {n: (rc, err[-300:]) for n, (out, err, rc) in helped.items() if rc != 0 or "usage:" not in out} == {}
     assert set(ROOT.iterdir()) == before  # nothing written beside the checkout
