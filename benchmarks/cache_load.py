@@ -18,6 +18,7 @@ from pathlib import Path
 
 from dempipe.runs import execute
 from dempipe.scenes import RunOptions
+from dempipe.study import written_by
 
 SMALL = ["rock.width=0.02", "rock.height=0.01", "rock.min_diameter=0.0008"]
 
@@ -28,8 +29,8 @@ def main(argv: list[str]) -> None:
     parser.add_argument("--set", action="extend", nargs="+", default=[], metavar="KEY=VALUE")
     args = parser.parse_args(argv)
     repeats, overrides = args.repeats, SMALL + args.set
-    print(f"# `python benchmarks/cache_load.py {' '.join(argv)}` on {time.strftime('%Y-%m-%d')} "
-          f"({platform.machine()}, Python {platform.python_version()})")
+    print(written_by(f"python benchmarks/cache_load.py {' '.join(argv)}".strip(),
+                     f", {platform.machine()}, Python {platform.python_version()}"))
     print("| repeat | generate (s) | load (s) | ratio |\n|---|---|---|---|")
     for i in range(repeats):
         work = Path(tempfile.mkdtemp(prefix="dempipe-cache-load-"))

@@ -20,6 +20,7 @@ from pathlib import Path
 from dempipe import engine
 from dempipe.runs import resolve, run_inputs, write_inputs
 from dempipe.scenes import RunOptions
+from dempipe.study import written_by
 
 SMALL = ["rock.width=0.025", "rock.height=0.006", "cutter.length=0.004", "damping_layer.thickness=0.002",
          "study.margin=0.004", "output.density_scale=100.0"]
@@ -50,7 +51,8 @@ def main(argv: list[str]) -> None:
             rows.append((how, i, time.perf_counter() - t0))
     lmp_t = [t for h, _, t in rows if h == "lmp"]
     dp_t = [t for h, _, t in rows if h == "dempipe"]
-    print(f"machine: {platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}")
+    print(written_by(f"python benchmarks/overhead.py {' '.join(argv)}".strip(),
+                     f", {platform.machine()}, Python {platform.python_version()}"))
     print(f"deck: cutting-demo with {' '.join(overrides)}; {res.prepared.extra['context']['steps']} steps")
     print("| repeat | lmp (s) | dempipe (s) | ratio |")
     print("|---|---|---|---|")

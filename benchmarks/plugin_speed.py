@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import platform
 import re
 import shutil
@@ -44,6 +43,7 @@ from dempipe.components.material import load_material
 from dempipe.components.timestep import disk_mass
 from dempipe.plugin import plugin_path
 from dempipe.render import render
+from dempipe.study import written_by
 
 RADIUS = 2.5e-4  # m
 MODELS = ("parallel", "flatjoint", "rotational", "spring")
@@ -170,8 +170,9 @@ def main(argv: list[str]) -> None:
             key = (name, integrator)
             best[key] = row if key not in best or cpu < best[key][-1] else best[key]
     rows = [best[k] for k in runs]
-    print(f"machine: {platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}, "
-          f"{ranks} MPI rank(s), dt {dt:.4g} s, diameters (1 + {squeeze:g}) x spacing")
+    print(written_by(f"python benchmarks/plugin_speed.py {' '.join(argv)}".strip(),
+                     f", {platform.machine()}, Python {platform.python_version()}, {ranks} MPI rank(s)")
+          + f": dt {dt:.4g} s, diameters (1 + {squeeze:g}) x spacing")
     print("| bond model | LAMMPS style | integrator | disks | bonds (start / end) | steps | loop time (s) | "
           "CPU time (s) | atom-steps per CPU s | rate / bpm/rotational's | rate / bpm/spring's |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")

@@ -25,6 +25,7 @@ from pathlib import Path
 from dempipe import engine
 from dempipe.io.dump import read_dump
 from dempipe.io.log import read_log
+from dempipe.study import written_by
 
 COLUMNS = "id type x y z vx vy radius fx fy"
 FRAMES, EVERY = 50, 2
@@ -109,7 +110,8 @@ def best_of(repeats: int, fn, path: Path):
     return min(walls), min(cpus), frames
 
 
-def machine() -> str:
+def machine_note() -> str:
+    """The CPU and the load, for the header (written_by): a reader's rate depends on both."""
     model = "unknown CPU"
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -119,8 +121,7 @@ def machine() -> str:
     except OSError:
         pass
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return (f"{platform.machine()}, nproc {os.cpu_count()}, {model}, Python {platform.python_version()}, "
-            f"load average {load:.1f} at the start")
+    return f", {platform.machine()}, {model}, Python {platform.python_version()}, load average {load:.1f} at the start"
 
 
 def main(argv: list[str]) -> None:
@@ -130,7 +131,7 @@ def main(argv: list[str]) -> None:
     args = parser.parse_args(argv)
     keep, repeats = args.keep, args.repeats
     work = keep if keep is not None else Path(tempfile.mkdtemp(prefix="dempipe-readers-"))
-    where = machine()
+    where = machine_note()
     written = write_dumps(work)
     text = written["text"]["file"]
     mb = {k: v["file"].stat().st_size / 1e6 for k, v in written.items() if v["file"]}
@@ -152,7 +153,7 @@ def main(argv: list[str]) -> None:
         rows.append((reader, kind, mb[kind], seconds, mb[kind] / seconds, mb["text"] / seconds, frames / seconds,
                      mb[kind] / cpu))
     none = written["none"]["wall_s"]
-    print(f"machine: {where}")
+    print(written_by(f"python benchmarks/readers.py {' '.join(argv)}".strip(), where))
     print(f"dump: 40,000 disks x {FRAMES} frames, columns {COLUMNS}; text {mb['text']:.0f} MB, "
           f"gz {mb['gz']:.0f} MB, binary {mb['binary']:.0f} MB")
     print()

@@ -8,7 +8,6 @@ python benchmarks/throughput.py [MIN_DIAMETER ...]   (default 8e-4 6e-4 4.5e-4)
 from __future__ import annotations
 
 import argparse
-import os
 import platform
 import shutil
 import sys
@@ -20,6 +19,7 @@ from dempipe import engine
 from dempipe.runs import resolve, run_inputs, write_inputs
 from dempipe.scenes import RunOptions
 
+from dempipe.study import written_by
 BASE = ["cutter.control=depth", "cutter.depth=2e-3", "rock.width=0.03", "rock.height=0.008"]
 
 
@@ -42,7 +42,8 @@ def main(argv: list[str]) -> None:
             wall = time.perf_counter() - t0
             disks = spec["disks"]
             rows.append((d, disks, ranks, done["steps"], wall, disks * done["steps"] / wall))
-    print(f"machine: {platform.node()} {platform.machine()} {os.cpu_count()} cores, Python {platform.python_version()}")
+    print(written_by(f"python benchmarks/throughput.py {' '.join(argv)}".strip(),
+                     f", {platform.machine()}, Python {platform.python_version()}"))
     print("| min diameter (mm) | disks | ranks | steps | wall (s) | atom-steps/s |")
     print("|---|---|---|---|---|---|")
     for d, n, r, s, w, rate in rows:
