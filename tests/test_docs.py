@@ -37,8 +37,8 @@ def test_the_site_builds_strict(tmp_path):
     assert done.returncode == 0, done.stdout + done.stderr
     page = (tmp_path / "site" / "benchmarks" / "index.html").read_text()
     # the generated file's own words reach the page through its include
-    first = (ROOT / "benchmarks" / "demo-replicates.md").read_text().split("|")[0].split()[0]
-    assert first in page
+    pooled = re.search(r"Pooled over \d+ of \d+ replicates", (ROOT / "benchmarks" / "demo-replicates.md").read_text())
+    assert pooled and pooled.group(0) in page
 
 
 def _stamped(text: str) -> bool:
