@@ -172,7 +172,7 @@ def _finite(obj):
 
 def markdown(summary: dict, rocks: str = "") -> str:
     """The pooled table; `rocks`, the line naming the rocks the replicates ran on (study.rocks_line)."""
-    lines = [f"{summary.get('written', 'Written by dempipe')}. Pooled over {summary['replicates_done']} of "
+    lines = [f"{summary['written']}. Pooled over {summary['replicates_done']} of "
              f"{summary['replicates']} replicates (Student t, 95 %):", ""] + ([rocks, ""] if rocks else []) + [
         "| metric | mean | ± 95 % | replicates |", "|---|---|---|---|"]
     for name, m in summary["metrics"].items():
