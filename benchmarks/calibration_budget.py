@@ -128,14 +128,13 @@ def floor_of(rows: list[dict], name: str, held: dict, digest: str, seeds: range 
     none where a target held to lacks three rows."""
     import statistics
 
-    from benchmarks.materials_population import PROPERTIES, TOLERANCE, specimens_for
+    from benchmarks.materials_population import PROPERTIES, TOLERANCE, seed_values, specimens_for
 
     need: dict = {}
     for prop, (case, metric, how) in held.items():
         if how != "target" or prop not in PROPERTIES:
             continue
-        v = [r["metrics"][metric] for r in rows if r["rock"] == name and r["case"] == case and r["scale"] == 1
-             and r["seed"] in seeds and r["material_sha256"] == digest and metric in r["metrics"]]
+        v = seed_values(rows, name, case, metric, seeds, digest=digest)
         if len(v) < 3:
             return {}  # a target without the rows to measure its scatter: no floor, rather than a low one
         n = specimens_for(statistics.stdev(v), statistics.fmean(v), TOLERANCE)

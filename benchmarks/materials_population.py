@@ -139,12 +139,20 @@ def measure(work: Path, data_path: Path, names: list[str], seeds: int, larger: s
         tasks += [(larger, "ucs", s, 2) for s in range(1, larger_seeds + 1)]
     with ThreadPoolExecutor(jobs) as pool:
         out = list(pool.map(one, tasks))
-    return [(r["rock"], r["case"], r["scale"], r["seed"], r["metrics"], r["wall_time_s"]) for r in out], \
-        sorted({r["date"] for r in out})
+    return out, sorted({r["date"] for r in out})
 
 
 HEAD = ["held", "target", "seeds 1-3", "mean", "95 % CI", "sd", "sd of a mean of three", "target in the CI",
         "mean / target", "specimens for +-5 %"]
+
+
+def seed_values(rows: list[dict], name: str, case: str, metric: str, seeds: range, scale: int = 1,
+                digest: str | None = None) -> list[float]:
+    """One specimen's `metric` per seed in `seeds`, in seed order: the rows of rock `name`'s re-test
+    `case` at specimen `scale` (and, given `digest`, of that version of its file)."""
+    return [r["metrics"][metric] for r in sorted(rows, key=lambda r: r["seed"])
+            if r["rock"] == name and r["case"] == case and r["scale"] == scale and r["seed"] in seeds
+            and metric in r["metrics"] and (digest is None or r["material_sha256"] == digest)]
 
 
 def property_stats(rows, name: str, seed_range: range) -> list[dict]:
@@ -158,8 +166,7 @@ def property_stats(rows, name: str, seed_range: range) -> list[dict]:
         if prop not in PROPERTIES:
             continue
         label, scale, fmt = PROPERTIES[prop]
-        v = [r[4][metric] / scale for r in sorted(rows, key=lambda r: r[3])
-             if r[0] == name and r[1] == case and r[2] == 1 and r[3] in seed_range]
+        v = [x / scale for x in seed_values(rows, name, case, metric, seed_range)]
         if len(v) < 3:  # a rock measured for the size table alone has its UCS only
             continue
         s = summary(v)
@@ -210,10 +217,10 @@ def render(rows, command: str, seeds: int, dates: list[str] | None = None, kept_
              f"the mean, %); sd of a mean of three: sd / sqrt(3) over the mean; 'for +-{100 * TOLERANCE:.0f} %': the "
              f"specimens a mean needs for its CI to be within +-{100 * TOLERANCE:.0f} % at that sd.", "",
              "| rock | property | " + " | ".join(HEAD) + " |", "|---" * (len(HEAD) + 2) + "|"]
-    names = list(dict.fromkeys(r[0] for r in rows if r[2] == 1 and r[3] <= seeds))
+    names = list(dict.fromkeys(r["rock"] for r in rows if r["scale"] == 1 and r["seed"] <= seeds))
     for name in names:
         lines += property_rows(rows, name, range(1, seeds + 1))
-    out = sorted({r[0] for r in rows if r[3] > seeds and r[2] == 1})
+    out = sorted({r["rock"] for r in rows if r["seed"] > seeds and r["scale"] == 1})
     for name in out:
         lines += ["", f"`{name}` out of sample, on rock.seed {seeds + 1}-{2 * seeds} (it was calibrated on seeds "
                   f"1-{seeds}; 'seeds 1-3' here: its seeds {seeds + 1}-{seeds + 3}):", "",
@@ -221,17 +228,17 @@ def render(rows, command: str, seeds: int, dates: list[str] | None = None, kept_
         lines += property_rows(rows, name, range(seeds + 1, 2 * seeds + 1))
     if out:
         lines += ["", out_of_sample_line(rows, out, seeds)]
-    big = [r for r in rows if r[2] == 2]
+    big = [r for r in rows if r["scale"] == 2]
     if big:
-        name = big[0][0]
+        name = big[0]["rock"]
         lines += ["", f"`{name}`'s UCS by specimen size (the same micro-parameters; seeds from 1). What resolves a "
                   "mean for the same wall time: (sd / mean)² x the wall time a specimen (lower: more per second).", "",
                   "| specimen | specimens | mean UCS (MPa) | 95 % CI | sd (MPa) | wall time a specimen (s) | "
                   "(sd / mean)² x wall time (s) |", "|---|---|---|---|---|---|---|"]
         for scale, label in ((1, "10 mm x 20 mm"), (2, "20 mm x 40 mm")):
-            sel = [r for r in rows if r[0] == name and r[1] == "ucs" and r[2] == scale and r[3] <= seeds]
-            s = summary([r[4]["ucs_Pa"] / 1e6 for r in sel])
-            wall = statistics.fmean(r[5] for r in sel)
+            sel = [r for r in rows if r["rock"] == name and r["case"] == "ucs" and r["scale"] == scale and r["seed"] <= seeds]
+            s = summary([r["metrics"]["ucs_Pa"] / 1e6 for r in sel])
+            wall = statistics.fmean(r["wall_time_s"] for r in sel)
             lines.append(f"| {label} | {s['n']} | {s['mean']:.2f} | ± {s['half']:.2f} | {s['sd']:.2f} | {wall:.1f} | "
                          f"{(s['sd'] / s['mean']) ** 2 * wall:.3f} |")
     return "\n".join(lines) + "\n"
