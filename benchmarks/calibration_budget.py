@@ -46,6 +46,25 @@ def ships(summary: dict) -> bool:
     return all(abs(shipped[k] - summary["micro"][k]) <= 1e-9 * abs(shipped[k]) for k in shipped)
 
 
+def trials_of(stamp_path: Path, summary: dict) -> int | None:
+    """The trials a pass ran (points of micro-parameters tested, each on its plan's specimens):
+    its summary's count, or, for a pass from before the summaries kept one, the rows of its
+    iterations.csv at which its test count rose (a reused trial costs none), or its tests where each
+    was a trial (one specimen, no confined test); None without any of these."""
+    import csv
+
+    if "trials" in summary:
+        return summary["trials"]
+    plan = summary["plan"]
+    if plan.get("seeds", 1) == 1 and "friction" not in plan["steps"]:
+        return summary["tests"]  # one specimen, no confined test: a test a trial
+    table = stamp_path.with_suffix(".trials.csv")
+    if not table.exists():
+        return None
+    counts = [int(float(r["tests_so_far"])) for r in csv.DictReader(table.open())]
+    return sum(b > a for a, b in zip([0, *counts], counts))
+
+
 def render() -> str:
     from dempipe.components.material import builtin_materials
     from dempipe.study import written_by  # after __main__ puts the checkout first on sys.path
@@ -53,13 +72,16 @@ def render() -> str:
     passes: dict[str, list] = {}
     for path in sorted(STORE.glob("*.json")):
         s = json.loads(path.read_text())
+        s["trials"] = trials_of(path, s)
         passes.setdefault(s["material"], []).append((path.stem.rsplit("-", 1)[-1], s))
     lines = [written_by("python benchmarks/calibration_budget.py") + " from the calibrations' own summaries (benchmarks/calibrations/*.json, each "
              "the summary.json `dempipe calibrate` wrote). Tests: simulated tests run (a confined test counts one per "
              "pressure, an averaged test one per specimen); reused tests cost none. Worst error: the kept re-test's, "
-             "over the targets the pass searched, in units of its tolerance (within: <= 1; '-': the pass kept no complete re-test).\n",
-             "| rock | pass (UTC) | steps | specimens per test | tolerance | tests | reused | wall time (s) | worst error / tolerance | stopped | ships |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "over the targets the pass searched, in units of its tolerance (within: <= 1; '-': the pass kept no complete re-test). "
+             "Trials: the points of micro-parameters the pass tested, each on its specimens ('-': a pass from before the "
+             "calibrations kept their trials).\n",
+             "| rock | pass (UTC) | steps | specimens per test | tolerance | tests | trials | reused | wall time (s) | worst error / tolerance | stopped | ships |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     totals = []
     for name in sorted(passes):
         rows = sorted(passes[name], key=lambda p: p[0])
@@ -71,7 +93,7 @@ def render() -> str:
                          and not (r["property"] == "tensile" and "T (given up" in s["stop"])), default=float("nan"))
             when = datetime.datetime.strptime(stamp, "%Y%m%dT%H%M%S").strftime("%Y-%m-%d %H:%M")
             lines.append(f"| `{name}` | {when} | {', '.join(plan['steps'])} | {plan.get('seeds', 1)} | "
-                         f"{100 * plan['tolerance']:.0f} % | {s['tests']} | {s['tests_reused']} | {s['wall_time_s']:.0f} | "
+                         f"{100 * plan['tolerance']:.0f} % | {s['tests']} | {'-' if s['trials'] is None else s['trials']} | {s['tests_reused']} | {s['wall_time_s']:.0f} | "
                          f"{'-' if math.isnan(worst) else f'{worst:.2f}'} | {s['stop']} | {'yes' if ships(s) else 'no'} |")
         if shipping:
             # the pass that wrote the file: the first of the last unbroken run of passes that keep
@@ -81,7 +103,8 @@ def render() -> str:
                 first -= 1
             last = rows[first][1]
             upto = rows[: shipping[-1] + 1]
-            totals.append((name, last["tests"], last["wall_time_s"], len(upto), sum(s["tests"] for _, s in upto)))
+            totals.append((name, last["tests"], last["trials"], last["plan"].get("seeds", 1), last["wall_time_s"],
+                           len(upto), sum(s["tests"] for _, s in upto)))
     floors = resolving_floor()
     lines += ["", "The pass that wrote the shipped file started from the file the pass before it wrote (or, for the "
               "first, the rock's earlier file; where the material file's comments say so, from micro-parameters set "
@@ -92,11 +115,16 @@ def render() -> str:
               "file, benchmarks/materials-population.json), summed over the re-test's kinds of test (a flat-joint "
               "rock's E and nu are a strong-bond test of their own); the property that sets each kind's count is "
               "named. A calibration that shows its targets met to 5 % on the rock, not on its own few specimens, "
-              "costs at least this, before any search.", "",
-              "| rock | tests of the pass that wrote the shipped file | its wall time (s) | within the issue's 25 tests | passes listed up to it | their tests | floor: tests to resolve the targets to 5 % |",
-              "|---|---|---|---|---|---|---|"]
-    for name, tests, wall, n, all_tests in totals:
-        lines.append(f"| `{name}` | {tests} | {wall:.0f} | {'yes' if tests <= 25 else '**no**'} | {n} | {all_tests} | "
+              "costs at least this, before any search. Its trials: the issue counts an averaged test as one where "
+              "averaging is measured to be cheaper overall (its item 4); a trial on one specimen resolves no target to "
+              "5 % (the floor), nor does one twice as large per second (benchmarks/materials-population.md, its last "
+              "table).", "",
+              "| rock | tests of the pass that wrote the shipped file | within the issue's 25 tests | its trials (specimens each) | within 25 trials | its wall time (s) | passes listed up to it | their tests | floor: tests to resolve the targets to 5 % |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    for name, tests, trials, seeds, wall, n, all_tests in totals:
+        lines.append(f"| `{name}` | {tests} | {'yes' if tests <= 25 else '**no**'} | "
+                     f"{'-' if trials is None else f'{trials} ({seeds})'} | "
+                     f"{'-' if trials is None else ('yes' if trials <= 25 else '**no**')} | {wall:.0f} | {n} | {all_tests} | "
                      f"{floors.get(name, '-')} |")
     missing = sorted(set(builtin_materials()) - {t[0] for t in totals})
     if missing:

@@ -244,8 +244,9 @@ class Calibration:
     echo: Callable[[str], None] = print
     micro: Micro = None
     rows: list[dict] = field(default_factory=list)
-    tests: int = 0
+    tests: int = 0  # simulated tests run: one per specimen, and per pressure of a confined test
     reused: int = 0
+    trials: int = 0  # points of micro-parameters tested, each on plan.seeds specimens; reused ones not
     findings: list[str] = field(default_factory=list)
     reached: dict = field(default_factory=dict)
     t_unreachable: bool = False
@@ -333,6 +334,7 @@ class Calibration:
                 self.reused += cost
             else:
                 self.tests += cost
+        self.trials += not all(run.reused for run in runs)
         out = dict(average_metrics([r.metrics for r in runs]), run_dir=str(runs[0].path),
                    reused=all(r.reused for r in runs))
         if len(runs) > 1:
@@ -740,7 +742,7 @@ class Calibration:
                 f" (target {self.targets['tensile'] / self.targets['ucs']:.3f})" if "tensile" in self.targets else ""))
         self.findings = list(dict.fromkeys(self.findings))  # a finding met again in a later round is one
         out = {"material": self.base.name, "stop": stop, "tests": self.tests, "tests_reused": self.reused,
-               "wall_time_s": time.time() - self.t0, "table": rows, "findings": self.findings,
+               "trials": self.trials, "wall_time_s": time.time() - self.t0, "table": rows, "findings": self.findings,
                "micro": micro.__dict__, "plan": self.plan.model_dump(mode="json"),
                "half_peak": {k: reached[k] for k in ("young_half_peak", "poisson_half_peak") if k in reached},
                "full_test": {k: reached[k] for k in ("young_full_test", "poisson_full_test") if k in reached},
@@ -817,7 +819,7 @@ UNITS = {"ucs": (1e-6, "MPa"), "young": (1e-9, "GPa"), "poisson": (1.0, "-"), "t
 def summary_markdown(out: dict) -> str:
     """The table the tool prints and saves: target, reached, error, runs, wall time."""
     lines = [f"Calibration of `{out['material']}`: {out['tests']} simulated tests "
-             f"({out['tests_reused']} reused), {out['wall_time_s']:.0f} s; stopped: {out['stop']}.{_averaged(out)}", "",
+             f"({out['tests_reused']} reused){_in_trials(out)}, {out['wall_time_s']:.0f} s; stopped: {out['stop']}.{_averaged(out)}", "",
              "| property | target | reached | error | within | 95 % CI of the mean | target in the CI |",
              "|---|---|---|---|---|---|---|"]
     for r in out["table"]:
@@ -844,7 +846,14 @@ def summary_markdown(out: dict) -> str:
 
 def _averaged(out: dict) -> str:
     n = (out.get("plan") or {}).get("seeds", 1)
-    return f" Each test is the mean of {n} specimens (rock.seed 1-{n}); reached values are those means." if n > 1 else ""
+    return (f" Each trial is the mean of {n} specimens (rock.seed 1-{n}), a simulated test each; reached values are "
+            f"those means." if n > 1 else "")
+
+
+def _in_trials(out: dict) -> str:
+    """' in N trials' where a trial is more than one test (an averaged or a confined one)."""
+    trials = out.get("trials")
+    return f" in {trials} trials" if trials is not None and trials != out["tests"] else ""
 
 
 def _format_row(row: dict) -> str:
@@ -860,7 +869,7 @@ def _format_row(row: dict) -> str:
 
 def write_material(material: Material, path: Path, result: dict) -> Path:
     """The calibrated material file, headed by what the calibration reached."""
-    head = [f"# {material.name}: calibrated by `dempipe calibrate` ({result['tests']} simulated tests, "
+    head = [f"# {material.name}: calibrated by `dempipe calibrate` ({result['tests']} simulated tests{_in_trials(result)}, "
             f"{result['wall_time_s']:.0f} s) at min_diameter {result['plan']['min_diameter']} m, "
             f"specimen {result['plan']['width']} m x {result['plan']['height']} m; stopped: {result['stop']}.{_averaged(result)}"]
     for r in result["table"]:

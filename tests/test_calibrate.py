@@ -93,6 +93,7 @@ def test_summary_table_has_target_reached_error():
            "table": [{"property": "ucs", "target": 48.9e6, "reached": 45e6, "error": 45 / 48.9 - 1, "within": True},
                      {"property": "friction_angle", "target": 59, "reached": 30.0, "error": -29.0, "within": False}]}
     text = summary_markdown(out)
+    assert text.startswith("Calibration of `m`: 3 simulated tests (0 reused), 12 s;")  # one specimen: a trial a test
     assert "| ucs (MPa) | 48.9 | 45 | -8.0 % | yes |" in text
     assert "| friction_angle (deg) | 59 | 30 | -29.0 deg | no |" in text
 
@@ -223,7 +224,7 @@ def test_an_averaged_test_is_the_specimens_mean_with_their_sd():
 def test_a_test_averaged_over_two_specimens_is_their_mean_and_costs_two(tmp_path, cache_dir):
     """`seeds = 2`: one UCS test of the calibration is the mean of the scene's own runs on
     rock.seed 1 and 2 (run again here, reused from their folders: the same two runs), two tests
-    of the budget; a second ask of it is reused, costing none."""
+    of the budget and one trial; a second ask of it is reused, costing none."""
     from dempipe.calibrate import Calibration
     from dempipe.runs import execute
 
@@ -231,7 +232,7 @@ def test_a_test_averaged_over_two_specimens_is_their_mean_and_costs_two(tmp_path
     opts = RunOptions(runs_dir=tmp_path / "runs", cache_dir=cache_dir)
     cal = Calibration(load_material("medium"), plan, tmp_path / "cal", opts, echo=lambda s: None)
     m = cal.ucs("ucs", cal.micro)
-    assert cal.tests == 2 and len(m["specimens"]) == 2
+    assert cal.tests == 2 and cal.trials == 1 and len(m["specimens"]) == 2
     each = [execute("ucs", [f"material={cal._material_file(cal.base)}", "rock.min_diameter=0.001", "rock.width=0.01",
                             "rock.height=0.02", f"rock.seed={s}"], opts) for s in (1, 2)]
     assert all(r.reused for r in each)
@@ -239,7 +240,7 @@ def test_a_test_averaged_over_two_specimens_is_their_mean_and_costs_two(tmp_path
     assert m["ucs_Pa"] == pytest.approx((each[0].metrics["ucs_Pa"] + each[1].metrics["ucs_Pa"]) / 2, rel=1e-12)
     assert each[0].metrics["ucs_Pa"] != each[1].metrics["ucs_Pa"]  # two packings, not one twice
     cal.ucs("ucs", cal.micro)
-    assert cal.tests == 2 and cal.reused == 2
+    assert cal.tests == 2 and cal.reused == 2 and cal.trials == 1
 
 
 def _analytic_calibration(tmp_path, ucs_of, knob):
@@ -414,5 +415,10 @@ def test_a_re_test_reports_each_mean_with_its_interval_and_whether_the_target_is
     assert rows["young"]["target_in_ci"] is False  # -10 % against +-5 %
     assert rows["tensile"]["ci95"] is None  # not re-tested: no interval
     assert f"| ucs (MPa) | 48.9 | 50.86 | +4.0 % | yes | ± {t.ucs * 0.1 / 1e6:.3g} | yes |" in summary_markdown(out)
+    # ten specimens a trial: the tests are specimens, the trials the points tested (none here: a
+    # subclass without _run)
+    cal.tests, cal.trials = 30, 3
+    text = summary_markdown(cal.summary("rounds done"))
+    assert "30 simulated tests (0 reused) in 3 trials" in text and "Each trial is the mean of 10 specimens" in text
     path = write_material(cal.calibrated_material(out), tmp_path / "m.toml", out)
     assert "reached 35.23 GPa +- 1.96 (95 % CI of the specimens' mean)" in path.read_text()

@@ -38,3 +38,18 @@ def test_a_target_without_three_rows_gives_no_floor_rather_than_a_low_one():
     rows = _rows("ucs", {"ucs_Pa": [40.0, 50.0, 60.0], "young_fit_Pa": [39.0, 40.0, 41.0]})
     held = HELD | {"tensile": ("tension", "t", "target")}  # T held to its target, never measured
     assert floor_of(rows, "r", held, "a") == {}
+
+
+def test_a_pass_s_trials_are_the_rows_at_which_its_test_count_rose(tmp_path):
+    # ten specimens a trial: 10, 20, a reused trial (still 20), 30 tests -> three trials run
+    from benchmarks.calibration_budget import trials_of
+
+    path = tmp_path / "rock-20261224T000000.json"
+    path.with_suffix(".trials.csv").write_text("order,tests_so_far\n1,10\n2,20\n3,20\n4,30\n")
+    plan = {"seeds": 10, "steps": ["ucs"]}
+    assert trials_of(path, {"tests": 30, "plan": plan}) == 3
+    assert trials_of(path, {"tests": 30, "trials": 4, "plan": plan}) == 4  # a summary's own count first
+    lone = tmp_path / "rock-20261217T000000.json"  # no table kept: a one-specimen UCS pass has a trial a test
+    assert trials_of(lone, {"tests": 7, "plan": {"seeds": 1, "steps": ["ucs"]}}) == 7
+    assert trials_of(lone, {"tests": 7, "plan": {"seeds": 1, "steps": ["friction"]}}) is None  # two pressures a trial
+    assert trials_of(lone, {"tests": 30, "plan": plan}) is None
