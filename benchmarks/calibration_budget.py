@@ -47,7 +47,8 @@ def ships(summary: dict) -> bool:
 
 
 def trials_of(stamp_path: Path, summary: dict) -> int | None:
-    """The trials a pass ran (points of micro-parameters tested, each on its plan's specimens):
+    """The trials a pass ran (tests of one kind at one point of micro-parameters, each on its plan's
+    specimens):
     its summary's count, or, for a pass from before the summaries kept one, the rows of its
     iterations.csv at which its test count rose (a reused trial costs none), or its tests where each
     was a trial (one specimen, no confined test); None without any of these."""
@@ -78,9 +79,9 @@ def render() -> str:
              "the summary.json `dempipe calibrate` wrote). Tests: simulated tests run (a confined test counts one per "
              "pressure, an averaged test one per specimen); reused tests cost none. Worst error: the kept re-test's, "
              "over the targets the pass searched, in units of its tolerance (within: <= 1; '-': the pass kept no complete re-test). "
-             "Trials: the points of micro-parameters the pass tested, each on its specimens ('-': a pass from before the "
-             "calibrations kept their trials).\n",
-             "| rock | pass (UTC) | steps | specimens per test | tolerance | tests | trials | reused | wall time (s) | worst error / tolerance | stopped | ships |",
+             "Trials: the tests of one kind (UCS, strong-bond UCS, tension, a confined set) at one point of micro-parameters "
+             "the pass ran, each on its specimens ('-': a pass from before the calibrations kept their trials).\n",
+             "| rock | pass (UTC) | steps | specimens per trial | tolerance | tests | trials | reused | wall time (s) | worst error / tolerance | stopped | ships |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     totals = []
     for name in sorted(passes):

@@ -149,10 +149,11 @@ HEAD = ["held", "target", "seeds 1-3", "mean", "95 % CI", "sd", "sd of a mean of
 def seed_values(rows: list[dict], name: str, case: str, metric: str, seeds: range, scale: int = 1,
                 digest: str | None = None) -> list[float]:
     """One specimen's `metric` per seed in `seeds`, in seed order: the rows of rock `name`'s re-test
-    `case` at specimen `scale` (and, given `digest`, of that version of its file)."""
+    `case` at specimen `scale` (and, given `digest`, of that version of its file). A row without the
+    metric raises KeyError rather than let a later seed stand in for its seed."""
     return [r["metrics"][metric] for r in sorted(rows, key=lambda r: r["seed"])
             if r["rock"] == name and r["case"] == case and r["scale"] == scale and r["seed"] in seeds
-            and metric in r["metrics"] and (digest is None or r["material_sha256"] == digest)]
+            and (digest is None or r["material_sha256"] == digest)]
 
 
 def property_stats(rows, name: str, seed_range: range) -> list[dict]:

@@ -78,7 +78,7 @@ class CalibrationPlan(Strict):
     angle_tolerance_deg: float = Field(5.0, gt=0, le=45, description="tolerance on the friction angle, degrees")
     aim: float = Field(0.5, gt=0, le=1, description="each search stops within aim x tolerance, leaving room for the re-test, -")
     budget: int = Field(25, ge=1, le=1000, description="simulated tests at most (a confined test counts one per pressure, an averaged test one per specimen)")
-    seeds: int = Field(1, ge=1, le=20, description="specimens (rock.seed = the scenario's seed, +1, ...) each test is averaged over: a smoother search where one packing's fracture is chaotic, at seeds x the cost, -")
+    seeds: int = Field(1, ge=1, le=20, description="specimens (rock.seed = the scenario's seed, +1, ...) each trial is averaged over, one test of the budget each: a smoother search where one packing's fracture is chaotic, at seeds x the cost, -")
     jobs: int = Field(1, ge=1, le=64, description="averaged specimens run at once (one LAMMPS process each), -")
     rounds: int = Field(3, ge=1, le=20, description="passes through the steps at most")
     max_wall_s: Optional[float] = Field(None, gt=0, description="the time budget, s (none: no limit): no test starts after it, and the test running then is stopped")
@@ -246,7 +246,8 @@ class Calibration:
     rows: list[dict] = field(default_factory=list)
     tests: int = 0  # simulated tests run: one per specimen, and per pressure of a confined test
     reused: int = 0
-    trials: int = 0  # points of micro-parameters tested, each on plan.seeds specimens; reused ones not
+    trials: int = 0  # tests of one kind (UCS, strong-bond UCS, tension, a confined set) at one point of
+    # micro-parameters, each on plan.seeds specimens; wholly reused ones not
     findings: list[str] = field(default_factory=list)
     reached: dict = field(default_factory=dict)
     t_unreachable: bool = False
@@ -846,8 +847,8 @@ def summary_markdown(out: dict) -> str:
 
 def _averaged(out: dict) -> str:
     n = (out.get("plan") or {}).get("seeds", 1)
-    return (f" Each trial is the mean of {n} specimens (rock.seed 1-{n}), a simulated test each; reached values are "
-            f"those means." if n > 1 else "")
+    return (f" Each trial is the mean of {n} specimens (rock.seed 1-{n}), a simulated test each (a confined one, one "
+            f"per pressure); reached values are those means." if n > 1 else "")
 
 
 def _in_trials(out: dict) -> str:

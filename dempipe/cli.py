@@ -193,7 +193,7 @@ def calibrate(material: str = typer.Argument(..., help="built-in material name o
               step: List[str] = typer.Option([], "--step", help="run only these steps (stiffness, tensile, ucs, friction; repeatable)"),
               flat_joint_fraction: Optional[str] = typer.Option(None, "--flat-joint-fraction", help="flat joint: the UCS/T step trades bonded joints for slit (default) or gapped ones"),
               flat_joint_ucs_knob: Optional[str] = typer.Option(None, "--flat-joint-ucs-knob", help="flat joint: the UCS/T step moves the bonded fraction (default) or the joint friction (joint_friction)"),
-              seeds: Optional[int] = typer.Option(None, "--seeds", help="specimens each test is averaged over (rock.seed 1..N; default 1): each costs one test"),
+              seeds: Optional[int] = typer.Option(None, "--seeds", help="specimens each trial is averaged over (rock.seed 1..N; default 1): each costs one test"),
               jobs: Optional[int] = typer.Option(None, "--jobs", help="averaged specimens run at once (default 1)"),
               out: Optional[Path] = typer.Option(None, "--out", help="also write the calibrated material file here"),
               np: int = typer.Option(1, "--np", help="MPI ranks per test"),

@@ -2,6 +2,7 @@ import json
 import math
 import tomllib
 from dataclasses import replace
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -422,3 +423,36 @@ def test_a_re_test_reports_each_mean_with_its_interval_and_whether_the_target_is
     assert "30 simulated tests (0 reused) in 3 trials" in text and "Each trial is the mean of 10 specimens" in text
     path = write_material(cal.calibrated_material(out), tmp_path / "m.toml", out)
     assert "reached 35.23 GPa +- 1.96 (95 % CI of the specimens' mean)" in path.read_text()
+
+
+def test_a_trial_is_one_kind_of_test_at_one_point_whatever_its_specimens_and_pressures(tmp_path, monkeypatch):
+    """The engine stubbed (dempipe.runs' resolve, read_status, execute: what Calibration._run
+    calls): a confined set (two pressures) on three specimens is six tests and one trial; asked
+    again with every specimen's folder done, it is reused, six tests reused and no trial; with one
+    specimen's folder not done, that one is run and the trial counts again."""
+    from types import SimpleNamespace
+
+    import dempipe.runs as runs
+    from dempipe.calibrate import Calibration
+
+    done: set = set()
+    monkeypatch.setattr(runs, "resolve", lambda scenario, o, templates=None: SimpleNamespace(
+        name="-".join(o[-1:]), scenario=SimpleNamespace(rock=SimpleNamespace(seed=1))))
+    monkeypatch.setattr(runs, "read_status", lambda path: {"state": "done" if Path(path).name in done else "new"})
+
+    def execute(scenario, o, options):
+        name = o[-1]
+        run = SimpleNamespace(reused=name in done, metrics={"ucs_Pa": 1.0}, path=tmp_path / name)
+        done.add(name)
+        return run
+
+    monkeypatch.setattr(runs, "execute", execute)
+    cal = Calibration(load_material("medium"), CalibrationPlan(seeds=3, jobs=1, budget=100), tmp_path,
+                      RunOptions(runs_dir=tmp_path), echo=lambda s: None)
+    cal._run("confined", cal.base, [], 2)
+    assert (cal.tests, cal.reused, cal.trials) == (6, 0, 1)
+    cal._run("confined", cal.base, [], 2)
+    assert (cal.tests, cal.reused, cal.trials) == (6, 6, 1)
+    done.discard("rock.seed=3")
+    cal._run("confined", cal.base, [], 2)
+    assert (cal.tests, cal.reused, cal.trials) == (8, 10, 2)
