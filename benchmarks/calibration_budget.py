@@ -48,10 +48,9 @@ def ships(summary: dict) -> bool:
 
 def trials_of(stamp_path: Path, summary: dict) -> int | None:
     """The trials a pass ran (tests of one kind at one point of micro-parameters, each on its plan's
-    specimens):
-    its summary's count, or, for a pass from before the summaries kept one, the rows of its
-    iterations.csv at which its test count rose (a reused trial costs none), or its tests where each
-    was a trial (one specimen, no confined test); None without any of these."""
+    specimens): its summary's count; for a pass from before the summaries kept one, its tests where
+    each was a trial (one specimen, no confined test), else the rows of its iterations.csv at which
+    its test count rose (a reused trial costs none); None without any of these."""
     import csv
 
     if "trials" in summary:

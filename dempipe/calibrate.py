@@ -335,9 +335,9 @@ class Calibration:
                 self.reused += cost
             else:
                 self.tests += cost
-        self.trials += not all(run.reused for run in runs)
-        out = dict(average_metrics([r.metrics for r in runs]), run_dir=str(runs[0].path),
-                   reused=all(r.reused for r in runs))
+        reused = all(run.reused for run in runs)
+        self.trials += not reused
+        out = dict(average_metrics([r.metrics for r in runs]), run_dir=str(runs[0].path), reused=reused)
         if len(runs) > 1:
             out["specimens"] = [r.path.name for r in runs]
         return out
